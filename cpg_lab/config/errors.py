@@ -1,0 +1,9 @@
+"""The project's one-line errors: each names the config key and what to fix."""
+
+
+class ConfigError(ValueError):
+    """A config value that cannot work; raised before any trial runs."""
+
+
+class PhysicsDiverged(RuntimeError):
+    """The physics produced NaN or a runaway velocity; names the trial step and what to change."""

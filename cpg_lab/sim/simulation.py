@@ -1,0 +1,219 @@
+"""The simulation: one PyBullet client, a hand, a hinged object and the PD controller; runs trials."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cpg_lab.config.errors import ConfigError, PhysicsDiverged
+from cpg_lab.sim.client import make_client
+from cpg_lab.sim.controller import pd_torque
+from cpg_lab.sim.hand import DOF_SLOTS, Hand
+from cpg_lab.sim.objects import HingedObject, object_radius
+
+CONTACT_STATES = ("none", "index", "thumb", "both")
+HOLD_FORCE = 50.0  # N·m: the position motors that keep uncontrolled joints still (a constraint, not our PD)
+
+
+@dataclass
+class TrialRecord:
+    """Per control step of one trial. Angles in rad, torques in N·m, forces in N, positions in m
+    relative to the object's centre (the hinge axis is z)."""
+    q_des: np.ndarray  # (steps, 4)
+    q: np.ndarray  # (steps, 4)
+    torque: np.ndarray  # (steps, 4), the law's torque at the step's last physics sub-step
+    tip_index: np.ndarray  # (steps, 3)
+    tip_thumb: np.ndarray  # (steps, 3)
+    contact: np.ndarray  # (steps,) int8: 0 none, 1 index, 2 thumb, 3 both
+    force_index: np.ndarray  # (steps,) summed normal force
+    force_thumb: np.ndarray
+    object_angle: np.ndarray  # (steps,) unwrapped, 0 at the trial's start
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def rotation(self) -> float:
+        """Net rotation of the object about its hinge over the trial (rad, signed)."""
+        return float(self.object_angle[-1])
+
+    def contact_fractions(self) -> dict[str, float]:
+        counts = np.bincount(self.contact, minlength=4) / len(self.contact)
+        return {f"contact.{name}": float(c) for name, c in zip(CONTACT_STATES, counts)}
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Flat named columns, as the rollout files store them (docs/architecture.md)."""
+        cols: dict[str, np.ndarray] = {}
+        for name, arr in (("q_des", self.q_des), ("q", self.q), ("torque", self.torque)):
+            for i, slot in enumerate(DOF_SLOTS):
+                cols[f"{name}.{slot}"] = arr[:, i]
+        for finger, arr in (("index", self.tip_index), ("thumb", self.tip_thumb)):
+            for i, axis in enumerate("xyz"):
+                cols[f"tip.{finger}.{axis}"] = arr[:, i]
+        cols.update({"contact": self.contact, "force.index": self.force_index,
+                     "force.thumb": self.force_thumb, "object_angle": self.object_angle})
+        return cols
+
+
+class Simulation:
+    """Built from the composed run config (its hand, object, controller and task nodes)."""
+
+    def __init__(self, cfg):
+        ctrl, hand_cfg = cfg.controller, cfg.hand
+        if not ctrl.control_dt > 0 or hand_cfg.substeps < 1:
+            raise ConfigError(f"controller.control_dt={ctrl.control_dt}, hand.substeps={hand_cfg.substeps}: "
+                              "need control_dt > 0 and at least one sub-step")
+        if not ctrl.gain_scale > 0 or ctrl.armature_factor < 1:
+            raise ConfigError(f"controller.gain_scale={ctrl.gain_scale} must be > 0 and "
+                              f"controller.armature_factor={ctrl.armature_factor} ≥ 1")
+        self.cfg = cfg
+        self.steps = int(cfg.task.steps)
+        self.substeps = int(hand_cfg.substeps)
+        self.physics_dt = ctrl.control_dt / self.substeps
+        self.max_velocity = float(ctrl.max_joint_velocity)
+        self.client = c = make_client(self.physics_dt, list(ctrl.gravity), int(ctrl.solver_iterations))
+        self.hand = hand = Hand(c, hand_cfg)
+        body = hand.body
+        for link in range(-1, c.getNumJoints(body)):
+            c.changeDynamics(body, link, lateralFriction=float(hand_cfg.friction), linearDamping=0,
+                             angularDamping=0, jointDamping=0)
+        for j in hand.movable:  # armature: a reflected motor inertia on every moving link (SPEC §3)
+            inertia = np.asarray(c.getDynamicsInfo(body, j)[2]) * ctrl.armature_factor
+            c.changeDynamics(body, j, localInertiaDiagonal=inertia.tolist())
+        slaves = [s for s, _, _ in hand.couplings]
+        c.setJointMotorControlArray(body, hand.dof_joints + slaves, c.VELOCITY_CONTROL,
+                                    forces=[0.0] * (len(hand.dof_joints) + len(slaves)))
+        if hand.held:
+            c.setJointMotorControlArray(body, hand.held, c.POSITION_CONTROL,
+                                        targetPositions=[hand.start[j] for j in hand.held],
+                                        forces=[HOLD_FORCE] * len(hand.held))
+        for slave, master, ratio in hand.couplings:
+            axis = c.getJointInfo(body, slave)[13]
+            cid = c.createConstraint(body, master, body, slave, c.JOINT_GEAR, list(axis), [0, 0, 0], [0, 0, 0])
+            c.changeConstraint(cid, gearRatio=-1.0 / ratio, maxForce=HOLD_FORCE)
+        scale = float(hand_cfg.scale)
+        position = np.asarray(hand_cfg.object_anchor) * scale + \
+            np.asarray(hand_cfg.object_offset) * object_radius(cfg.object)
+        self.object = HingedObject(c, cfg.object, position)
+        self.kp = np.array([d.kp for d in hand.dofs]) * ctrl.gain_scale
+        self.kd = np.array([d.kd for d in hand.dofs]) * ctrl.gain_scale
+        self.gravity_compensation = bool(ctrl.gravity_compensation)
+        self._movable_pos = {j: k for k, j in enumerate(hand.movable)}
+        self._dof_in_movable = [self._movable_pos[j] for j in hand.dof_joints]
+        self._zeros = [0.0] * len(hand.movable)
+        self._set_start_pose()
+        self._check_clearance()
+        self._start_state = c.saveState()
+
+    def _check_clearance(self) -> None:
+        c = self.client
+        c.performCollisionDetection()
+        if c.getClosestPoints(self.object.body, self.hand.body, 0.0):
+            raise ConfigError(
+                f"object {self.cfg.object.name} at {np.round(self.object.position, 4).tolist()} overlaps the "
+                f"{self.cfg.hand.name} hand's start pose: move hand.object_anchor / hand.object_offset")
+
+    # -- state -------------------------------------------------------------------------------
+    def _set_start_pose(self) -> None:
+        c, hand = self.client, self.hand
+        for j in hand.movable:
+            c.resetJointState(hand.body, j, hand.start[j], 0.0)
+        for slave, master, ratio in hand.couplings:
+            c.resetJointState(hand.body, slave, hand.start[master] * ratio, 0.0)
+        c.resetJointState(self.object.body, 0, 0.0, 0.0)
+
+    def reset(self) -> None:
+        """Back to the start state exactly, contact caches included."""
+        self.client.restoreState(self._start_state)
+
+    def joint_angles(self) -> dict[str, float]:
+        c, hand = self.client, self.hand
+        return {name: c.getJointState(hand.body, j)[0] for name, j in hand.joint_index.items()
+                if j in self._movable_pos}
+
+    # -- one trial ----------------------------------------------------------------------------
+    def run_trial(self, q_des: np.ndarray) -> TrialRecord:
+        """Reset, then track `q_des` (steps × 4, rad, slot order) with the PD law at every sub-step."""
+        q_des = np.asarray(q_des, dtype=float)
+        if q_des.shape != (self.steps, len(DOF_SLOTS)):
+            raise ValueError(f"q_des has shape {q_des.shape}; expected ({self.steps}, {len(DOF_SLOTS)})")
+        if not np.all(np.isfinite(q_des)):
+            raise ValueError("q_des holds NaN or inf: check the CPG parameters")
+        self.reset()
+        c, hand, body = self.client, self.hand, self.hand.body
+        steps, n = self.steps, len(DOF_SLOTS)
+        rec = TrialRecord(q_des=q_des.copy(), q=np.empty((steps, n)), torque=np.empty((steps, n)),
+                          tip_index=np.empty((steps, 3)), tip_thumb=np.empty((steps, 3)),
+                          contact=np.empty(steps, np.int8), force_index=np.empty(steps),
+                          force_thumb=np.empty(steps), object_angle=np.empty(steps))
+        movable, dof_joints, dof_idx = hand.movable, hand.dof_joints, self._dof_in_movable
+        zeros, kp, kd = self._zeros, self.kp, self.kd
+        torque_mode, comp = c.TORQUE_CONTROL, self.gravity_compensation
+        angle0 = self.object.angle()
+        for step in range(steps):
+            target = q_des[step]
+            for _ in range(self.substeps):
+                states = c.getJointStates(body, movable)
+                q_all = [s[0] for s in states]
+                q = np.array([q_all[k] for k in dof_idx])
+                qd = np.array([states[k][1] for k in dof_idx])
+                g = np.array(c.calculateInverseDynamics(body, q_all, zeros, zeros))[dof_idx] if comp else 0.0
+                tau = pd_torque(q, qd, target, kp, kd, g)
+                c.setJointMotorControlArray(body, dof_joints, torque_mode, forces=tau.tolist())
+                c.stepSimulation()
+            self._sense(step, rec, tau)
+        rec.object_angle -= angle0
+        return rec
+
+    def _sense(self, step: int, rec: TrialRecord, tau: np.ndarray) -> None:
+        c, hand = self.client, self.hand
+        states = c.getJointStates(hand.body, hand.dof_joints)
+        q = [s[0] for s in states]
+        qd = [s[1] for s in states]
+        angle = self.object.angle()
+        if not (np.all(np.isfinite(q)) and math.isfinite(angle)) or max(map(abs, qd)) > self.max_velocity:
+            raise PhysicsDiverged(
+                f"physics diverged at step {step} (NaN or |q̇| > controller.max_joint_velocity="
+                f"{self.max_velocity} rad/s): lower the physics step (raise hand.substeps="
+                f"{self.substeps}) or raise controller.armature_factor")
+        rec.q[step] = q
+        rec.torque[step] = tau
+        rec.object_angle[step] = angle
+        tips = c.getLinkStates(hand.body, hand.tip_links)
+        rec.tip_index[step] = np.asarray(tips[0][4]) - self.object.position
+        rec.tip_thumb[step] = np.asarray(tips[1][4]) - self.object.position
+        force = {"index": 0.0, "thumb": 0.0}
+        for point in c.getContactPoints(bodyA=self.object.body, bodyB=hand.body):
+            finger = hand.finger_of_link.get(point[4])
+            if finger is not None:
+                force[finger] += point[9]
+        rec.force_index[step], rec.force_thumb[step] = force["index"], force["thumb"]
+        rec.contact[step] = (force["index"] > 0) + 2 * (force["thumb"] > 0)
+
+    def reward(self, rec: TrialRecord) -> float:
+        """Net rotation, |·| unless task.direction names a sense, × task.reward_scale (SPEC §2)."""
+        task = self.cfg.task
+        rotation = rec.rotation if task.direction == 0 else task.direction * rec.rotation
+        return float(task.reward_scale * (abs(rotation) if task.direction == 0 else rotation))
+
+    # -- pictures -----------------------------------------------------------------------------
+    def render_pose(self, q_all: dict[str, float], object_angle: float, width: int = 320,
+                    height: int = 240) -> np.ndarray:
+        """A recorded state (slot → angle, object angle) drawn with PyBullet's CPU renderer."""
+        c, hand = self.client, self.hand
+        self._set_start_pose()
+        angles = {j: hand.start[j] for j in hand.movable}
+        for dof, j in zip(hand.dofs, hand.dof_joints):
+            angles[j] = q_all.get(dof.slot, angles[j])
+            c.resetJointState(hand.body, j, angles[j])
+        for slave, master, ratio in hand.couplings:
+            c.resetJointState(hand.body, slave, angles[master] * ratio)
+        c.resetJointState(self.object.body, 0, object_angle)
+        target = (self.object.position + np.asarray(self.cfg.hand.object_anchor) * self.cfg.hand.scale) / 2
+        size = float(np.linalg.norm(self.object.position)) + 0.05
+        view = c.computeViewMatrixFromYawPitchRoll(target.tolist(), 3.0 * size, 200, -50, 0, 2)
+        proj = c.computeProjectionMatrixFOV(40, width / height, 0.01, 2.0)
+        img = c.getCameraImage(width, height, view, proj, renderer=c.ER_TINY_RENDERER)
+        return np.reshape(np.asarray(img[2], dtype=np.uint8), (height, width, 4))[:, :, :3]
+
+    def close(self) -> None:
+        self.client.disconnect()
