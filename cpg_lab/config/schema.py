@@ -83,6 +83,7 @@ class TaskConfig:
     direction: int = 0  # 0: |net rotation|; +1 / −1: signed, that way counts
     reward_scale: float = 1.0
     steps: int = 300  # control steps per trial
+    max_size: float = 0.036  # m: the size that turns all eight units of the input's size code on
 
 
 @dataclass

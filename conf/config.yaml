@@ -1,0 +1,20 @@
+# The default run: iCub, small sphere, CPG-H, the paper's actor-critic, 5000 trials (SPEC §4).
+# Every group mirrors a component of cpg_lab/; experiments (+experiment=NAME) override groups.
+defaults:
+  - run_schema
+  - hand: icub
+  - object: sphere_small
+  - cpg: H
+  - learner: actor_critic
+  - controller: pd
+  - paths: default
+  - hydra: default
+  - _self_
+  - optional local: default  # conf/local/default.yaml, git-ignored: machine-specific overrides
+# +experiment=NAME appends conf/experiment/NAME.yaml after these, so it overrides them.
+
+experiment_name: default
+seed: 0
+trials: 5000
+checkpoint_every: 250
+rollout_trials: [0, -1]

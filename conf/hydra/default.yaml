@@ -1,0 +1,18 @@
+# Run and sweep folders are named by the command's overrides, not the clock: the same command
+# finds its own folders again (that is how a sweep resumes), different commands never share one.
+run:
+  dir: ${paths.output_dir}/runs/${experiment_name}/${run_id:${hydra:job.override_dirname}}
+sweep:
+  dir: ${paths.output_dir}/multirun/${experiment_name}
+  subdir: ${run_id:${hydra:job.override_dirname}}
+job:
+  chdir: false
+  config:
+    override_dirname:
+      kv_sep: "="
+      item_sep: ","
+      exclude_keys: [experiment, overwrite, progress, log_every, hydra.launcher.n_jobs, paths.output_dir]
+job_logging:
+  handlers:
+    file:
+      filename: ${hydra:runtime.output_dir}/run.log

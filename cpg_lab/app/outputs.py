@@ -1,0 +1,98 @@
+"""A run folder's files: atomic writes, the checkpoint, the finished mark (docs/architecture.md)."""
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import tempfile
+from pathlib import Path
+
+import pandas as pd
+
+from cpg_lab.config.errors import ConfigError
+
+RESULT = "result.json"
+CHECKPOINT = "checkpoint.pkl"
+TRIALS = "trials.parquet"
+ROLLOUTS = "rollouts"
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write to a temporary file in the same folder, then rename: readers never see half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_parquet(path: Path, frame: pd.DataFrame) -> None:
+    import io
+    buf = io.BytesIO()
+    frame.to_parquet(buf, index=False)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+class RunFolder:
+    def __init__(self, path: Path):
+        self.path = Path(path)
+
+    def check_writable(self) -> None:
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+            probe = self.path / ".write_probe"
+            probe.write_bytes(b"")
+            probe.unlink()
+        except OSError as err:
+            raise ConfigError(f"output folder {self.path} is not writable ({err.strerror}): "
+                              "set paths.output_dir to a folder you can write") from None
+
+    @property
+    def finished(self) -> bool:
+        return (self.path / RESULT).is_file()
+
+    def read_result(self) -> dict:
+        return json.loads((self.path / RESULT).read_text())
+
+    def write_result(self, result: dict) -> None:
+        atomic_write_bytes(self.path / RESULT, (json.dumps(result, indent=2) + "\n").encode())
+
+    def write_trials(self, rows: list[dict]) -> None:
+        write_parquet(self.path / TRIALS, pd.DataFrame(rows))
+
+    def write_rollout(self, trial: int, columns: dict) -> Path:
+        path = self.path / ROLLOUTS / f"trial_{trial:06d}.parquet"
+        write_parquet(path, pd.DataFrame(columns))
+        return path
+
+    def save_checkpoint(self, state: dict) -> None:
+        atomic_write_bytes(self.path / CHECKPOINT, pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
+
+    def load_checkpoint(self) -> dict | None:
+        path = self.path / CHECKPOINT
+        if not path.exists():
+            return None
+        try:
+            state = pickle.loads(path.read_bytes())
+            if not isinstance(state, dict) or not {"next_trial", "learner", "rows", "config"} <= set(state):
+                raise ValueError("missing keys")
+        except Exception as err:  # any unpickling failure means the same thing to the user
+            raise ConfigError(f"checkpoint {path} is corrupt ({type(err).__name__}): delete it to restart "
+                              "this run from trial 0") from None
+        return state
+
+    def clear(self) -> None:
+        """Remove a previous run's results (overwrite=true), keeping Hydra's files."""
+        for name in (RESULT, CHECKPOINT, TRIALS):
+            (self.path / name).unlink(missing_ok=True)
+        rollouts = self.path / ROLLOUTS
+        if rollouts.is_dir():
+            for f in rollouts.iterdir():
+                f.unlink()
