@@ -7,5 +7,6 @@ gain_scale: 1.0e-3
 armature_factor: 100.0
 gravity_compensation: true
 gravity: [0.0, 0.0, -9.81]
-max_joint_velocity: 200.0
+max_joint_velocity: 90.0        # rad/s: above it (Bullet clamps at 100) the physics is called diverged
+max_range_excursion_deg: 10.0   # a DOF this far past its range: diverged too
 solver_iterations: 50

@@ -1,16 +1,18 @@
 """Structured-config schemas: typed defaults registered in Hydra's ConfigStore.
 
 conf/config.yaml starts from `run_schema`, which types the hand, object, controller and task nodes, so a
-wrong type or an unknown key in any of their files or overrides fails when the config is composed. Value checks that types
-cannot express (a size ≤ 0, a range with min ≥ max) live in `cpg_lab.config.validate`.
+wrong type or an unknown key in any of their files or overrides fails when the config is composed.
+Value checks that types cannot express (a size ≤ 0, a range with min ≥ max) live with the component
+that uses the value, raised as ConfigError before any trial runs.
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from typing import Any, Optional
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING
+from omegaconf import MISSING, OmegaConf
 
 
 @dataclass
@@ -74,7 +76,8 @@ class ControllerConfig:
     armature_factor: float = 100.0  # link inertia × this: a reflected motor inertia (SPEC §3)
     gravity_compensation: bool = True
     gravity: list[float] = field(default_factory=lambda: [0.0, 0.0, -9.81])
-    max_joint_velocity: float = 200.0  # rad/s; above it the physics is called diverged
+    max_joint_velocity: float = 90.0  # rad/s; above it the physics is called diverged (Bullet clamps at 100)
+    max_range_excursion_deg: float = 10.0  # a DOF this far past its range: diverged too
     solver_iterations: int = 50
 
 
@@ -108,7 +111,15 @@ class RunConfig:
     log_every: int = 100
 
 
+def run_id(override_dirname: str) -> str:
+    """A run folder's name: its overrides ('defaults' for none), '/' kept out of it."""
+    return override_dirname.replace("/", "_") or "defaults"
+
+
 def register_configs() -> None:
-    cs = ConfigStore.instance()
-    """The top-level schema types every group node, so the group files need no schema of their own."""
+    """The top-level schema types every group node, so the group files need no schema of their own;
+    and the resolvers conf/ uses (`${cwd:}`, `${run_id:...}`)."""
     ConfigStore.instance().store(name="run_schema", node=RunConfig)
+    if not OmegaConf.has_resolver("run_id"):
+        OmegaConf.register_new_resolver("run_id", run_id)
+        OmegaConf.register_new_resolver("cwd", os.getcwd)

@@ -14,6 +14,7 @@ from cpg_lab.sim.objects import HingedObject, object_radius
 
 CONTACT_STATES = ("none", "index", "thumb", "both")
 HOLD_FORCE = 50.0  # N·m: the position motors that keep uncontrolled joints still (a constraint, not our PD)
+GEAR_ERP = 0.2  # pulls a coupled joint back to ratio × its driver (without it the gear drifts under load)
 
 
 @dataclass
@@ -70,6 +71,7 @@ class Simulation:
         self.substeps = int(hand_cfg.substeps)
         self.physics_dt = ctrl.control_dt / self.substeps
         self.max_velocity = float(ctrl.max_joint_velocity)
+        self.max_excursion = math.radians(ctrl.max_range_excursion_deg)
         self.client = c = make_client(self.physics_dt, list(ctrl.gravity), int(ctrl.solver_iterations))
         self.hand = hand = Hand(c, hand_cfg)
         body = hand.body
@@ -89,7 +91,7 @@ class Simulation:
         for slave, master, ratio in hand.couplings:
             axis = c.getJointInfo(body, slave)[13]
             cid = c.createConstraint(body, master, body, slave, c.JOINT_GEAR, list(axis), [0, 0, 0], [0, 0, 0])
-            c.changeConstraint(cid, gearRatio=-1.0 / ratio, maxForce=HOLD_FORCE)
+            c.changeConstraint(cid, gearRatio=-1.0 / ratio, maxForce=HOLD_FORCE, erp=GEAR_ERP)
         scale = float(hand_cfg.scale)
         position = np.asarray(hand_cfg.object_anchor) * scale + \
             np.asarray(hand_cfg.object_offset) * object_radius(cfg.object)
@@ -131,8 +133,9 @@ class Simulation:
                 if j in self._movable_pos}
 
     # -- one trial ----------------------------------------------------------------------------
-    def run_trial(self, q_des: np.ndarray) -> TrialRecord:
-        """Reset, then track `q_des` (steps × 4, rad, slot order) with the PD law at every sub-step."""
+    def run_trial(self, q_des: np.ndarray, record_joints: bool = False) -> TrialRecord:
+        """Reset, then track `q_des` (steps × 4, rad, slot order) with the PD law at every sub-step.
+        With record_joints, `extra['joints']` holds every movable joint's angle per step (name → array)."""
         q_des = np.asarray(q_des, dtype=float)
         if q_des.shape != (self.steps, len(DOF_SLOTS)):
             raise ValueError(f"q_des has shape {q_des.shape}; expected ({self.steps}, {len(DOF_SLOTS)})")
@@ -149,6 +152,7 @@ class Simulation:
         zeros, kp, kd = self._zeros, self.kp, self.kd
         torque_mode, comp = c.TORQUE_CONTROL, self.gravity_compensation
         angle0 = self.object.angle()
+        joints: list[list[float]] = []
         for step in range(steps):
             target = q_des[step]
             for _ in range(self.substeps):
@@ -161,7 +165,12 @@ class Simulation:
                 c.setJointMotorControlArray(body, dof_joints, torque_mode, forces=tau.tolist())
                 c.stepSimulation()
             self._sense(step, rec, tau)
+            if record_joints:
+                joints.append([s[0] for s in c.getJointStates(body, movable)])
         rec.object_angle -= angle0
+        if record_joints:
+            names = {j: n for n, j in hand.joint_index.items()}
+            rec.extra["joints"] = {names[j]: np.array(joints)[:, k] for k, j in enumerate(movable)}
         return rec
 
     def _sense(self, step: int, rec: TrialRecord, tau: np.ndarray) -> None:
@@ -170,11 +179,13 @@ class Simulation:
         q = [s[0] for s in states]
         qd = [s[1] for s in states]
         angle = self.object.angle()
-        if not (np.all(np.isfinite(q)) and math.isfinite(angle)) or max(map(abs, qd)) > self.max_velocity:
+        excursion = max(max(hand.q_min - q), max(q - hand.q_max))
+        if not (np.all(np.isfinite(q)) and math.isfinite(angle)) or max(map(abs, qd)) > self.max_velocity \
+                or excursion > self.max_excursion:
             raise PhysicsDiverged(
-                f"physics diverged at step {step} (NaN or |q̇| > controller.max_joint_velocity="
-                f"{self.max_velocity} rad/s): lower the physics step (raise hand.substeps="
-                f"{self.substeps}) or raise controller.armature_factor")
+                f"physics diverged at step {step} (NaN, |q̇| > controller.max_joint_velocity={self.max_velocity} "
+                f"rad/s, or a DOF {math.degrees(excursion):.0f}° past its range): lower the physics step (raise "
+                f"hand.substeps={self.substeps}) or raise controller.armature_factor")
         rec.q[step] = q
         rec.torque[step] = tau
         rec.object_angle[step] = angle

@@ -1,0 +1,74 @@
+"""µs per trial of the numerical core (ask + CPG trajectory + tell), per CPG, no physics.
+
+    python benchmarks/bench_learner.py [--trials N]
+
+`core_us_per_trial(cpg_name)` is what a physics benchmark calls to print the core's share of a trial.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run as a script from anywhere
+
+from cpg_lab.cpg import CPGNetwork  # noqa: E402
+from cpg_lab.learners import build_learner, input_code  # noqa: E402
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+SLOTS = ("FE_I", "AA_I", "FE_T", "ROT_T")
+
+
+def _network(cpg_name: str) -> CPGNetwork:
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose(config_name=None, overrides=[f"+cpg={cpg_name}"])
+    return CPGNetwork.from_config(cfg.cpg, SLOTS)
+
+
+def time_core(cpg_name: str, trials: int = 1000, steps: int = 300, dt: float = 0.01,
+              seed: int = 0) -> dict[str, float]:
+    """Mean µs per trial of ask, trajectory and tell (and their sum) over `trials` trials."""
+    net = _network(cpg_name)
+    learner = build_learner(OmegaConf.load(CONF / "learner" / "actor_critic.yaml"),
+                            net.n_outputs, 10, trials, seed)
+    x = input_code(0.028, "sphere", 0.036)
+    t_ask = t_traj = t_tell = 0.0
+    clock = time.perf_counter
+    for _ in range(trials):
+        t0 = clock()
+        y = learner.ask(x)
+        t1 = clock()
+        out = net.trajectory(y, steps=steps, dt=dt)
+        t2 = clock()
+        learner.tell(float(out[:, 0].mean()))
+        t3 = clock()
+        t_ask, t_traj, t_tell = t_ask + t1 - t0, t_traj + t2 - t1, t_tell + t3 - t2
+    us = 1e6 / trials
+    return {"ask": t_ask * us, "trajectory": t_traj * us, "tell": t_tell * us,
+            "total": (t_ask + t_traj + t_tell) * us, "n_outputs": net.n_outputs}
+
+
+def core_us_per_trial(cpg_name: str, trials: int = 1000) -> float:
+    """µs per trial of ask + trajectory + tell for one CPG (S, M, C, H or any conf/cpg file)."""
+    return time_core(cpg_name, trials)["total"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=1000)
+    parser.add_argument("--cpgs", nargs="*", default=["S", "M", "C", "H"])
+    args = parser.parse_args()
+    print(f"numerical core, µs per trial (mean of {args.trials} trials, 300 steps, no physics)")
+    print(f"{'cpg':<5}{'outputs':>8}{'ask':>9}{'trajectory':>12}{'tell':>9}{'total':>9}")
+    for name in args.cpgs:
+        r = time_core(name, args.trials)
+        print(f"{name:<5}{r['n_outputs']:>8d}{r['ask']:>9.1f}{r['trajectory']:>12.1f}"
+              f"{r['tell']:>9.1f}{r['total']:>9.1f}")
+
+
+if __name__ == "__main__":
+    main()

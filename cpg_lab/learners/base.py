@@ -1,0 +1,75 @@
+"""The ask/tell protocol every learner follows, and the factory that builds one from config."""
+from __future__ import annotations
+
+import importlib
+from typing import Any, Callable, Protocol, runtime_checkable
+
+import numpy as np
+
+
+@runtime_checkable
+class Learner(Protocol):
+    """Proposes the n outputs y ∈ [0, 1] a CPG decodes, one trial at a time.
+
+    A trial is ask(x) → run the CPG with y → tell(reward). state_dict() is a picklable plain dict
+    (numpy arrays, RNG state included) from which load_state_dict() resumes bit for bit.
+    """
+
+    n_outputs: int
+    n_inputs: int
+    trial: int  # trials told so far (the next ask is trial number `trial`)
+
+    def ask(self, x: np.ndarray) -> np.ndarray:
+        """The outputs actually used this trial: exploration noise included, clipped to [0, 1]."""
+
+    def greedy(self, x: np.ndarray) -> np.ndarray:
+        """The noise-free outputs for input x (no RNG draw, no state change)."""
+
+    def tell(self, reward: float) -> dict[str, float]:
+        """Learn from the reward of the last ask; returns diagnostics (td, evaluation, noise, …)."""
+
+    @property
+    def noise_amplitude(self) -> float:
+        """The exploration noise amplitude the next ask uses."""
+
+    def state_dict(self) -> dict[str, Any]:
+        ...
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        ...
+
+
+LearnerFactory = Callable[[Any, int, int, int, int], Learner]
+
+# name → "module:attribute" (imported on first use) or a factory registered at run time. A factory
+# takes (learner_cfg, n_outputs, n_inputs, trials, seed); classes expose it as `from_config`.
+_REGISTRY: dict[str, str | LearnerFactory] = {
+    "actor_critic": "cpg_lab.learners.actor_critic:ActorCritic.from_config",
+}
+
+
+def register_learner(name: str, factory: LearnerFactory) -> None:
+    """Make `learner.name: <name>` build with factory (e.g. cma_es, random_search)."""
+    _REGISTRY[name] = factory
+
+
+def _resolve(target: str) -> LearnerFactory:
+    module, _, attr = target.partition(":")
+    obj: Any = importlib.import_module(module)
+    for part in attr.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+def build_learner(learner_cfg: Any, n_outputs: int, n_inputs: int, trials: int,
+                  seed: int) -> Learner:
+    """The learner named by learner_cfg.name, for n_outputs units, n_inputs inputs and `trials`."""
+    name = learner_cfg.get("name") if hasattr(learner_cfg, "get") else None
+    if name not in _REGISTRY:
+        raise ValueError(f"learner.name: unknown learner {name!r}; known: {sorted(_REGISTRY)}")
+    if not (isinstance(trials, (int, np.integer)) and trials > 0):
+        raise ValueError(f"trials must be a positive integer, got {trials!r}")
+    factory = _REGISTRY[name]
+    if isinstance(factory, str):
+        factory = _REGISTRY[name] = _resolve(factory)
+    return factory(learner_cfg, int(n_outputs), int(n_inputs), int(trials), int(seed))
