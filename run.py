@@ -16,6 +16,12 @@ from cpg_lab.config.schema import register_configs
 register_configs()
 
 
+def flags_first(argv: list[str]) -> list[str]:
+    """Hydra's parser wants -m before the overrides; `run.py a=1 -m b=1,2` (the README's form) works too."""
+    flags = [a for a in argv[1:] if a in ("-m", "--multirun")]
+    return argv[:1] + flags + [a for a in argv[1:] if a not in flags]
+
+
 @hydra.main(config_path="conf", config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> float:
     try:
@@ -27,4 +33,5 @@ def main(cfg: DictConfig) -> float:
 
 
 if __name__ == "__main__":
+    sys.argv = flags_first(sys.argv)
     main()

@@ -16,3 +16,6 @@ job_logging:
   handlers:
     file:
       filename: ${hydra:runtime.output_dir}/run.log
+callbacks:
+  check_output_dir:
+    _target_: cpg_lab.app.callbacks.CheckOutputDir

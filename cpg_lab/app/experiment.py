@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -16,6 +17,7 @@ from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.base import build_learner
 from cpg_lab.learners.input_code import input_code
 from cpg_lab.sim.hand import DOF_SLOTS
+from cpg_lab.sim.objects import validate_object
 from cpg_lab.sim.simulation import Simulation
 
 log = logging.getLogger("cpg_lab")
@@ -54,6 +56,7 @@ class Experiment:
 
     def __init__(self, cfg: DictConfig):
         validate_run(cfg)
+        validate_object(cfg.object)
         self.cfg = cfg
         try:
             self.network = CPGNetwork.from_config(cfg.cpg, DOF_SLOTS)
@@ -131,6 +134,7 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
         exp.learner.load_state_dict(state["learner"])
         rows, start, evals = state["rows"], state["next_trial"], state["evals"]
         log.info("resuming %s at trial %d of %d", run_dir, start, trials)
+    started_at = time.time()
     bar, mode = _progress(cfg, start, trials)
     t0 = time.perf_counter()
     wall_before = state["wall_time_s"] if state else 0.0
@@ -165,6 +169,8 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
         "hand": cfg.hand.name, "object": cfg.object.name, "cpg": cfg.cpg.name, "learner": cfg.learner.name,
         "seed": int(cfg.seed),
         "wall_time_s": wall_before + time.perf_counter() - t0,
+        # Where and when this process ran (the launcher tests read them; not part of the science).
+        "pid": os.getpid(), "started_at": started_at, "finished_at": time.time(),
     }
     folder.write_result(result)
     log.info("finished %s: final reward %.3f (mean of the last %d trials), noise-free %.3f",

@@ -45,6 +45,8 @@ LearnerFactory = Callable[[Any, int, int, int, int], Learner]
 # takes (learner_cfg, n_outputs, n_inputs, trials, seed); classes expose it as `from_config`.
 _REGISTRY: dict[str, str | LearnerFactory] = {
     "actor_critic": "cpg_lab.learners.actor_critic:ActorCritic.from_config",
+    "cma_es": "cpg_lab.learners.cma_es:CMAES.from_config",
+    "random_search": "cpg_lab.learners.random_search:RandomSearch.from_config",
 }
 
 

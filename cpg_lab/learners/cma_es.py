@@ -1,0 +1,248 @@
+"""CMA-ES (the `cma` package) on the ask/tell protocol: a black-box alternative to the actor-critic.
+
+One CMA-ES optimiser per input code x (the app runs one code per run, so one optimiser), over the
+n_outputs values y ∈ [0, 1] (cma's `bounds: [0, 1]`, boundary handling by its BoundTransform).
+cma asks for a whole population at a time; this learner serves it one candidate per trial and tells
+cma the population (fitness = −reward: cma minimises) when the last candidate's reward is in.
+
+Randomness: cma draws its N(0, 1) numbers through the `randn` option. Left at its default,
+np.random.randn, that is numpy's *global* generator, which cma's `seed` option seeds — shared with
+any other code, and not saved by pickling the optimiser (a pickled np.random.randn comes back bound
+to a detached copy). So each optimiser gets a private np.random.RandomState seeded with the integer
+cma's `seed` option would pass to np.random.seed: proposals are bit for bit those of plain
+`cma.CMAEvolutionStrategy(x0, sigma0, {'seed': s, 'bounds': [0, 1], ...})` (s ≥ 1; cma reads 0 as
+"the time"), yet nothing else can disturb them and the generator travels inside the pickled state.
+"""
+from __future__ import annotations
+
+import math
+import pickle
+from typing import Any
+
+import numpy as np
+
+# Options this learner sets itself; `learner.options` may not override them.
+_OWN_OPTIONS = ("bounds", "popsize", "seed", "randn", "verbose", "verb_log", "verb_disp")
+
+
+class PrivateRandn:
+    """cma's `randn(*shape)` on a private RandomState (picklable: its state pickles with it)."""
+
+    def __init__(self, seed: int | list[int]) -> None:
+        self.random_state = np.random.RandomState(seed)
+
+    def __call__(self, *shape: int) -> np.ndarray:
+        return self.random_state.randn(*shape)
+
+
+class _Optimiser:
+    """One CMA-ES run (for one input code): the strategy, the population being served, its fitness."""
+
+    def __init__(self, es: Any) -> None:
+        self.es = es
+        self.population: list[np.ndarray] | None = None   # es.ask()'s candidates, as returned
+        self.fitness: list[float] = []                     # −reward of the candidates told so far
+
+    @property
+    def popsize(self) -> int:
+        return int(self.es.popsize)
+
+    def mean(self) -> np.ndarray:
+        """The distribution mean mapped into the bounds (cma's result.xfavorite, without the rest)."""
+        es = self.es
+        return np.asarray(es.gp.pheno(es.mean, into_bounds=es.boundary_handler.repair), dtype=float)
+
+
+def _get(cfg: Any, key: str, default: Any = None) -> Any:
+    if cfg is None or not hasattr(cfg, "get"):
+        return default
+    value = cfg.get(key)
+    return default if value is None else value
+
+
+def _plain(value: Any) -> Any:
+    try:
+        from omegaconf import DictConfig, ListConfig, OmegaConf
+        if isinstance(value, (DictConfig, ListConfig)):
+            return OmegaConf.to_container(value, resolve=True)
+    except ImportError:  # pragma: no cover - omegaconf is a dependency
+        pass
+    return value
+
+
+class CMAES:
+    """ask/tell CMA-ES over n_outputs values in [0, 1], one optimiser per input code (module doc)."""
+
+    name = "cma_es"
+
+    def __init__(self, n_outputs: int, n_inputs: int, trials: int, seed: int, *,
+                 x0: float | list[float] = 0.5, sigma0: float = 0.25, popsize: int | None = None,
+                 options: dict[str, Any] | None = None) -> None:
+        import cma  # the optional `learners` extra
+
+        if n_outputs <= 0 or n_inputs <= 0:
+            raise ValueError(f"n_outputs and n_inputs must be > 0, got {n_outputs}, {n_inputs}")
+        self.n_outputs, self.n_inputs, self.trials = int(n_outputs), int(n_inputs), int(trials)
+        try:
+            x0_arr = np.asarray(_plain(x0), dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"learner.x0 must be a number or a list of numbers in [0, 1], "
+                             f"got {x0!r}") from None
+        if x0_arr.ndim == 0:
+            x0_arr = np.full(self.n_outputs, float(x0_arr))
+        if x0_arr.shape != (self.n_outputs,):
+            raise ValueError(f"learner.x0 must be a number or a list of {self.n_outputs} numbers "
+                             f"(one per output), got {x0_arr.shape[0] if x0_arr.ndim == 1 else x0_arr.shape}")
+        if not np.all(np.isfinite(x0_arr) & (x0_arr >= 0) & (x0_arr <= 1)):
+            raise ValueError(f"learner.x0 must be in [0, 1], got {x0_arr.tolist()}")
+        try:
+            sigma0 = float(sigma0)
+        except (TypeError, ValueError):
+            raise ValueError(f"learner.sigma0 must be a number > 0, got {sigma0!r}") from None
+        if not (math.isfinite(sigma0) and sigma0 > 0):
+            raise ValueError(f"learner.sigma0 must be > 0, got {sigma0}; set a positive step size "
+                             f"(about a quarter of the [0, 1] range)")
+        if popsize is not None:
+            if isinstance(popsize, float) and popsize.is_integer():
+                popsize = int(popsize)
+            if not isinstance(popsize, (int, np.integer)) or isinstance(popsize, bool) or popsize < 2:
+                raise ValueError(f"learner.popsize must be an integer >= 2 (or null for cma's default "
+                                 f"4 + 3 ln n), got {popsize!r}")
+            popsize = int(popsize)
+        options = dict(_plain(options) or {})
+        known = cma.CMAOptions()
+        for key in options:
+            if key in _OWN_OPTIONS:
+                hint = {"popsize": "set learner.popsize instead",
+                        "seed": "cma is seeded from the run seed (+ learner.seed_offset)"}
+                raise ValueError(f"learner.options.{key}: set by the learner itself; "
+                                 f"{hint.get(key, 'not configurable')}")
+            if key not in known:
+                raise ValueError(f"learner.options.{key}: not a cma option (see cma.CMAOptions())")
+        self.x0, self.sigma0, self.popsize_option = x0_arr, sigma0, popsize
+        self.options = options
+        self.seed = int(seed) % (2 ** 32)
+        self._cma = cma
+        self._codes: list[bytes] = []               # input codes in order of first ask
+        self._optimisers: list[_Optimiser] = []
+        self._last: int | None = None               # the optimiser asked last (noise_amplitude)
+        self._pending: int | None = None            # the optimiser whose candidate awaits tell()
+        self._pending_sigma = math.nan
+        self.trial = 0
+
+    @classmethod
+    def from_config(cls, cfg: Any, n_outputs: int, n_inputs: int, trials: int,
+                    seed: int) -> "CMAES":
+        """Build from conf/learner/cma_es.yaml; the run seed is offset by `seed_offset`."""
+        return cls(n_outputs, n_inputs, trials, int(seed) + int(_get(cfg, "seed_offset", 0)),
+                   x0=_get(cfg, "x0", 0.5), sigma0=_get(cfg, "sigma0", 0.25),
+                   popsize=_get(cfg, "popsize", None), options=_get(cfg, "options", None))
+
+    # ------------------------------------------------------------------ optimisers
+    def _new_es(self, k: int) -> Any:
+        """The k-th input code's CMAEvolutionStrategy; code 0 is seeded with the seed itself."""
+        opts = dict(self.options)
+        opts.update(bounds=[0.0, 1.0], seed=math.nan, randn=PrivateRandn(
+            self.seed if k == 0 else [self.seed, k]), verbose=-9, verb_log=0, verb_disp=0)
+        if self.popsize_option is not None:
+            opts["popsize"] = self.popsize_option
+        return self._cma.CMAEvolutionStrategy(self.x0.copy(), self.sigma0, opts)
+
+    def _key(self, x: Any) -> bytes:
+        x = np.asarray(x, dtype=float)
+        if x.shape != (self.n_inputs,):
+            raise ValueError(f"input x must have shape ({self.n_inputs},), got {x.shape}")
+        return np.ascontiguousarray(x).tobytes()
+
+    def _index(self, x: Any, create: bool) -> int | None:
+        key = self._key(x)
+        if key in self._codes:
+            return self._codes.index(key)
+        if not create:
+            return None
+        self._codes.append(key)
+        self._optimisers.append(_Optimiser(self._new_es(len(self._codes) - 1)))
+        return len(self._codes) - 1
+
+    # ------------------------------------------------------------------ ask / tell
+    @property
+    def noise_amplitude(self) -> float:
+        """cma's global step size σ of the optimiser asked last (sigma0 before the first ask).
+
+        The per-output standard deviation is σ·sqrt(C_jj); σ alone is what is logged."""
+        if self._last is None:
+            return self.sigma0
+        return float(self._optimisers[self._last].es.sigma)
+
+    @property
+    def generation(self) -> int:
+        """Populations told so far (of the optimiser asked last)."""
+        return 0 if self._last is None else int(self._optimisers[self._last].es.countiter)
+
+    def greedy(self, x: Any) -> np.ndarray:
+        """The optimiser's current mean, in [0, 1]; x0 for an input code not asked yet."""
+        k = self._index(x, create=False)
+        y = self.x0 if k is None else self._optimisers[k].mean()
+        return np.clip(y, 0.0, 1.0)
+
+    def ask(self, x: Any) -> np.ndarray:
+        """The next candidate of the current population (a new population when it is used up)."""
+        if self._pending is not None:
+            raise RuntimeError(f"ask() called twice without tell() at trial {self.trial}")
+        k = self._index(x, create=True)
+        opt = self._optimisers[k]
+        if opt.population is None:
+            opt.population = [np.asarray(c, dtype=float) for c in opt.es.ask()]
+            opt.fitness = []
+        y = opt.population[len(opt.fitness)]
+        self._pending, self._last = k, k
+        self._pending_sigma = float(opt.es.sigma)
+        return np.clip(y, 0.0, 1.0)
+
+    def tell(self, reward: float) -> dict[str, float]:
+        """Record −reward; tell cma the population once every candidate of it has a reward.
+
+        td and evaluation are NaN: CMA-ES ranks rewards and keeps no value estimate."""
+        if self._pending is None:
+            raise RuntimeError(f"tell() without ask() at trial {self.trial}")
+        reward = float(reward)
+        if not math.isfinite(reward):
+            raise ValueError(f"tell(): reward at trial {self.trial} is {reward}; the reward must be "
+                             f"finite (check the trial's simulation and the reward scale)")
+        opt = self._optimisers[self._pending]
+        opt.fitness.append(-reward)
+        generation = int(opt.es.countiter)
+        if len(opt.fitness) == len(opt.population):
+            opt.es.tell(opt.population, opt.fitness)
+            opt.population, opt.fitness = None, []
+        told = self.trial
+        self.trial += 1
+        self._pending = None
+        return {"trial": told, "reward": reward, "td": math.nan, "evaluation": math.nan,
+                "noise": self._pending_sigma, "generation": generation}
+
+    # ------------------------------------------------------------------ checkpointing
+    def state_dict(self) -> dict[str, Any]:
+        """A plain dict; `optimisers` is one pickle of every CMAEvolutionStrategy (its private RNG
+        inside), the population being served and its rewards so far, so it resumes bit for bit —
+        also between ask and tell, and in the middle of a population."""
+        blob = pickle.dumps({"codes": self._codes, "optimisers": self._optimisers,
+                             "last": self._last, "pending": self._pending,
+                             "pending_sigma": self._pending_sigma},
+                            protocol=pickle.HIGHEST_PROTOCOL)
+        return {"name": self.name, "n_outputs": self.n_outputs, "n_inputs": self.n_inputs,
+                "trials": self.trials, "trial": self.trial, "cma_version": self._cma.__version__,
+                "optimisers": blob}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore a state_dict() exactly; the learner's shape must match."""
+        for key in ("name", "n_outputs", "n_inputs", "trials"):
+            if state.get(key) != getattr(self, key):
+                raise ValueError(f"checkpoint {key}={state.get(key)!r} does not match this "
+                                 f"learner's {getattr(self, key)!r}")
+        inner = pickle.loads(state["optimisers"])
+        self._codes = list(inner["codes"])
+        self._optimisers = list(inner["optimisers"])
+        self._last, self._pending = inner["last"], inner["pending"]
+        self._pending_sigma = float(inner["pending_sigma"])
+        self.trial = int(state["trial"])

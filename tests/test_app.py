@@ -1,0 +1,192 @@
+"""The Hydra app with the real Hydra, in real subprocesses (issue 4)."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from conftest import CONF, ROOT, compose_config
+
+RUN = [sys.executable, str(ROOT / "run.py")]
+FAST = ["task.steps=60", "checkpoint_every=5"]
+
+
+def run(args, cwd, check=True, **kw):
+    res = subprocess.run(RUN + list(args), cwd=cwd, capture_output=True, text=True, timeout=600, **kw)
+    if check and res.returncode != 0:
+        raise AssertionError(f"run.py {' '.join(args)} failed ({res.returncode}):\n{res.stderr[-3000:]}")
+    return res
+
+
+def run_dirs(cwd: Path, kind="multirun"):
+    return sorted(p.parent for p in (cwd / "outputs" / kind).rglob("result.json"))
+
+
+def trials(folder: Path) -> pd.DataFrame:
+    return pd.read_parquet(folder / "trials.parquet")
+
+
+# -- composition --------------------------------------------------------------------------------
+def group_options(group):
+    return sorted(p.stem for p in (CONF / group).glob("*.yaml"))
+
+
+@pytest.mark.parametrize("group", ["hand", "object", "cpg", "learner", "controller", "paths"])
+def test_every_option_of_every_group_composes(group):
+    options = group_options(group)
+    assert options
+    for option in options:
+        cfg = compose_config([f"{group}={option}"])
+        assert cfg[group] is not None
+
+
+@pytest.mark.parametrize("experiment", group_options("experiment"))
+def test_every_experiment_composes(experiment):
+    cfg = compose_config([f"+experiment={experiment}"])
+    assert cfg.experiment_name == experiment
+
+
+def test_paper_grids_cover_tables_3_and_4():
+    from hydra import compose, initialize_config_dir
+    for hand in ("icub", "dlr"):
+        with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+            cfg = compose("config", overrides=[f"+experiment=paper_{hand}"], return_hydra_config=True)
+        params = cfg.hydra.sweeper.params
+        assert len(params.object.split(",")) == 9 and params.cpg == "S,M,C,H" and len(params.seed.split(",")) >= 3
+        assert cfg.hand.name == hand and cfg.trials == 5000
+
+
+# -- runs -----------------------------------------------------------------------------------------
+def test_the_readme_sweep_runs_as_written(tmp_path):
+    run(["hand=dlr", "object=cube_large", "cpg=H", "-m", "seed=0,1,2", "trials=20"], tmp_path)
+    folders = run_dirs(tmp_path)
+    assert len(folders) == 3
+    for folder in folders:
+        result = json.loads((folder / "result.json").read_text())
+        assert result["hand"] == "dlr" and result["cpg"] == "H" and result["trials"] == 20
+        t = trials(folder)
+        assert list(t.trial) == list(range(20)) and t.reward.notna().all() and (t.reward >= 0).all()
+        assert {"gate.C", "gate.M", "gate.S", "C.nu", "contact.both", "td", "noise"} <= set(t.columns)
+        rollouts = sorted((folder / "rollouts").glob("*.parquet"))
+        assert [r.name for r in rollouts] == ["trial_000000.parquet", "trial_000019.parquet"]
+        steps = pd.read_parquet(rollouts[-1])
+        assert len(steps) == 300 and {"q_des.FE_I", "q.ROT_T", "tip.thumb.z", "contact", "object_angle"} <= set(steps)
+        assert (folder / ".hydra" / "config.yaml").is_file() and (folder / "run.log").is_file()
+    assert len({json.loads((f / "result.json").read_text())["seed"] for f in folders}) == 3
+
+
+def test_same_config_and_seed_give_identical_trials(tmp_path):
+    for name in ("a", "b"):
+        (tmp_path / name).mkdir()
+        run(["trials=8", "cpg=C", *FAST], tmp_path / name)
+    a, b = (run_dirs(tmp_path / n, "runs")[0] for n in ("a", "b"))
+    pd.testing.assert_frame_equal(trials(a), trials(b), check_exact=True)
+    (tmp_path / "c").mkdir()
+    run(["trials=8", "cpg=C", "seed=1", *FAST], tmp_path / "c")
+    assert not trials(run_dirs(tmp_path / "c", "runs")[0]).reward.equals(trials(a).reward)
+
+
+@pytest.mark.parametrize("launcher", ["joblib", "submitit_local"])
+def test_parallel_launchers_match_the_basic_one(tmp_path, launcher):
+    args = ["cpg=S", "-m", "seed=0,1", "trials=10", *FAST]
+    (tmp_path / "basic").mkdir()
+    (tmp_path / launcher).mkdir()
+    run(args, tmp_path / "basic")
+    run([*args, f"hydra/launcher={launcher}"], tmp_path / launcher)
+    basic, other = run_dirs(tmp_path / "basic"), run_dirs(tmp_path / launcher)
+    assert [f.name for f in basic] == [f.name for f in other] and len(basic) == 2
+    for a, b in zip(basic, other):
+        pd.testing.assert_frame_equal(trials(a), trials(b), check_exact=True)
+    results = [json.loads((f / "result.json").read_text()) for f in other]
+    assert len({r["pid"] for r in results}) == 2  # each job in a process of its own
+    (s0, e0), (s1, e1) = [(r["started_at"], r["finished_at"]) for r in results]
+    assert s0 < e1 and s1 < e0, "the two jobs did not overlap in time"
+
+
+def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
+    args = ["trials=40", "checkpoint_every=10", "task.steps=100", "cpg=M"]
+    (tmp_path / "whole").mkdir()
+    (tmp_path / "killed").mkdir()
+    run(args, tmp_path / "whole")
+    proc = subprocess.Popen(RUN + args, cwd=tmp_path / "killed", stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while not list((tmp_path / "killed").rglob("checkpoint.pkl")) and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not list((tmp_path / "killed").rglob("result.json")), "the run finished before it was killed"
+    res = run(args, tmp_path / "killed")
+    assert "resuming" in res.stderr + res.stdout
+    whole, killed = run_dirs(tmp_path / "whole", "runs")[0], run_dirs(tmp_path / "killed", "runs")[0]
+    pd.testing.assert_frame_equal(trials(whole), trials(killed), check_exact=True)
+    for name in ("trial_000000.parquet", "trial_000039.parquet"):
+        pd.testing.assert_frame_equal(pd.read_parquet(whole / "rollouts" / name),
+                                      pd.read_parquet(killed / "rollouts" / name), check_exact=True)
+
+
+def test_a_finished_run_is_skipped_and_overwritten_only_on_request(tmp_path):
+    run(["trials=3", *FAST], tmp_path)
+    folder = run_dirs(tmp_path, "runs")[0]
+    before = (folder / "result.json").read_bytes()
+    stamp = (folder / "result.json").stat().st_mtime_ns
+    res = run(["trials=3", *FAST], tmp_path)
+    assert "skipped" in res.stderr + res.stdout
+    assert (folder / "result.json").read_bytes() == before and (folder / "result.json").stat().st_mtime_ns == stamp
+    run(["trials=3", *FAST, "overwrite=true"], tmp_path)
+    assert (folder / "result.json").stat().st_mtime_ns != stamp
+
+
+# -- bad input --------------------------------------------------------------------------------------
+@pytest.fixture
+def finished(tmp_path):
+    """A finished run in tmp_path that no bad command may touch."""
+    run(["trials=2", *FAST], tmp_path)
+    folder = run_dirs(tmp_path, "runs")[0]
+    snapshot = {p: (p.read_bytes(), p.stat().st_mtime_ns) for p in folder.rglob("*") if p.is_file()}
+    yield tmp_path
+    after = {p: (p.read_bytes(), p.stat().st_mtime_ns) for p in folder.rglob("*") if p.is_file()}
+    assert after == snapshot, "a bad command touched a finished run"
+
+
+@pytest.mark.parametrize("args, needles", [
+    (["hand=dlrr"], ["Could not find 'hand/dlrr'", "dlr", "icub"]),
+    (["object.size=-1"], ["error: object.size=-1"]),
+    (["trials=0"], ["error: trials=0: must be ≥ 1"]),
+    (["no_such_key=1"], ["Could not override 'no_such_key'", "not in 'RunConfig'"]),
+    (["hand.no_such_key=1"], ["Could not override 'hand.no_such_key'"]),
+    (["object.size=big"], ["object.size", "could not be converted"]),
+    (["learner.eta_actor=0"], ["error: learner.eta_actor"]),
+])
+def test_bad_input_is_one_clear_error(finished, args, needles):
+    res = run([*args, *FAST], finished, check=False)
+    assert res.returncode != 0
+    for needle in needles:
+        assert needle in res.stderr, res.stderr[-2000:]
+    assert "Traceback" not in res.stderr
+
+
+def test_unwritable_outputs_folder(finished):
+    blocker = finished / "a_file"
+    blocker.write_text("")
+    for extra in ([], ["-m", "seed=0,1"]):
+        res = run([f"paths.output_dir={blocker}/out", "trials=2", *extra], finished, check=False)
+        assert res.returncode == 2 and "error: paths.output_dir=" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_corrupt_checkpoint(finished):
+    args = ["trials=4", "seed=5", *FAST]
+    run(args, finished)
+    folder = [f for f in run_dirs(finished, "runs") if "seed=5" in f.name][0]
+    (folder / "result.json").unlink()  # make it an interrupted run with a damaged checkpoint
+    (folder / "checkpoint.pkl").write_bytes(b"\x80\x04garbage")
+    res = run(args, finished, check=False)
+    assert res.returncode == 2
+    assert f"error: checkpoint {folder / 'checkpoint.pkl'} is corrupt" in res.stderr and "Traceback" not in res.stderr
