@@ -21,4 +21,4 @@ tips: {index: index_tip, thumb: thumb_tip}
 friction: 1.0
 object_anchor: [-0.02, 0.11, 0.022]  # hand frame (m), scaled with the hand
 object_offset: [0.0, 0.0, 1.0]  # × the object radius: its bottom clears the straight fingers
-substeps: 2
+substeps: 2  # 5 ms (docs/physics.md)

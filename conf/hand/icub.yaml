@@ -23,4 +23,4 @@ tips: {index: index_tip, thumb: thumb_tip}
 friction: 1.0
 object_anchor: [-0.005, 0.065, 0.010]  # hand frame (m), scaled with the hand
 object_offset: [0.0, 0.0, 1.0]  # × the object radius: its bottom clears the straight fingers
-substeps: 6
+substeps: 4  # 2.5 ms: stable, and within 1% of 1/600 s on the object's rotation (docs/physics.md)

@@ -149,24 +149,31 @@ class Simulation:
                           contact=np.empty(steps, np.int8), force_index=np.empty(steps),
                           force_thumb=np.empty(steps), object_angle=np.empty(steps))
         movable, dof_joints, dof_idx = hand.movable, hand.dof_joints, self._dof_in_movable
-        zeros, kp, kd = self._zeros, self.kp, self.kd
-        torque_mode, comp = c.TORQUE_CONTROL, self.gravity_compensation
+        zeros, kp, kd = self._zeros, self.kp.tolist(), self.kd.tolist()
+        no_gravity = [0.0] * len(dof_idx)
+        comp = self.gravity_compensation
+        # Bound once: BulletClient builds a new partial on every attribute access.
+        get_states, inverse_dynamics = c.getJointStates, c.calculateInverseDynamics
+        set_torques, step_physics, torque_mode = c.setJointMotorControlArray, c.stepSimulation, c.TORQUE_CONTROL
         angle0 = self.object.angle()
         joints: list[list[float]] = []
-        for step in range(steps):
-            target = q_des[step]
+        for step, target in enumerate(q_des.tolist()):
             for _ in range(self.substeps):
-                states = c.getJointStates(body, movable)
+                states = get_states(body, movable)
                 q_all = [s[0] for s in states]
-                q = np.array([q_all[k] for k in dof_idx])
-                qd = np.array([states[k][1] for k in dof_idx])
-                g = np.array(c.calculateInverseDynamics(body, q_all, zeros, zeros))[dof_idx] if comp else 0.0
+                q = [q_all[k] for k in dof_idx]
+                qd = [states[k][1] for k in dof_idx]
+                if comp:
+                    g_all = inverse_dynamics(body, q_all, zeros, zeros)
+                    g = [g_all[k] for k in dof_idx]
+                else:
+                    g = no_gravity
                 tau = pd_torque(q, qd, target, kp, kd, g)
-                c.setJointMotorControlArray(body, dof_joints, torque_mode, forces=tau.tolist())
-                c.stepSimulation()
+                set_torques(body, dof_joints, torque_mode, forces=tau)
+                step_physics()
             self._sense(step, rec, tau)
             if record_joints:
-                joints.append([s[0] for s in c.getJointStates(body, movable)])
+                joints.append([s[0] for s in get_states(body, movable)])
         rec.object_angle -= angle0
         if record_joints:
             names = {j: n for n, j in hand.joint_index.items()}

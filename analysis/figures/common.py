@@ -1,0 +1,132 @@
+"""Shared helpers: backend, colours, labels, saving, picking a representative run."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import matplotlib
+
+if "MPLBACKEND" not in os.environ and "ipykernel" not in sys.modules:
+    matplotlib.use("Agg")   # headless by default; notebooks keep their inline backend
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from ..loading import CPG_ORDER, SHAPES, SIZES, Runs, cpg_key, cpg_sort_key  # noqa: E402
+
+CPG_COLOURS = {"S": "tab:green", "M": "tab:orange", "C": "tab:blue", "H": "tab:red"}
+GATE_COLOURS = {"C": "tab:blue", "M": "tab:orange", "S": "tab:green"}
+FINGER_COLOURS = {"index": "tab:blue", "thumb": "tab:red"}
+HAND_LABELS = {"icub": "iCub", "dlr": "DLR/HIT II"}
+CONTACT_STATES = ("none", "index", "thumb", "both")
+
+
+def cpg_colour(name) -> str:
+    k = cpg_key(name)
+    if k in CPG_COLOURS:
+        return CPG_COLOURS[k]
+    palette = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    return palette[hash(str(name)) % len(palette)]
+
+
+def cpg_label(name) -> str:
+    k = cpg_key(name)
+    return f"CPG-{k}" if k in CPG_ORDER else str(name)
+
+
+def hand_label(name) -> str:
+    n = str(name).lower()
+    for k, v in HAND_LABELS.items():
+        if k in n:
+            return v
+    return str(name)
+
+
+def ordered(values, canonical) -> list:
+    """Canonical values first (in order), then any others sorted."""
+    vals = list(dict.fromkeys(values))
+    return [v for v in canonical if v in vals] + sorted(v for v in vals if v not in canonical)
+
+
+def object_grid(runs_df: pd.DataFrame) -> tuple[list[str], list[str]]:
+    """Rows (sizes) and columns (shapes): always the paper's 3×3, plus any other sizes/shapes."""
+    sizes = ordered(list(SIZES) + list(runs_df["size"].unique()), SIZES)
+    shapes = ordered(list(SHAPES) + list(runs_df["shape"].unique()), SHAPES)
+    return sizes, shapes
+
+
+def cpgs_of(df: pd.DataFrame) -> list[str]:
+    return sorted(df["cpg"].unique(), key=cpg_sort_key)
+
+
+def objects_of(runs_df: pd.DataFrame) -> list[tuple[str, str, str]]:
+    """(object, size, shape) in paper order: size rows, shape columns."""
+    sizes, shapes = object_grid(runs_df)
+    objs = runs_df[["object", "size", "shape"]].drop_duplicates()
+    objs = objs.assign(_r=objs["size"].map(sizes.index), _c=objs["shape"].map(shapes.index))
+    objs = objs.sort_values(["_r", "_c", "object"])
+    return list(objs[["object", "size", "shape"]].itertuples(index=False, name=None))
+
+
+def slug(*parts) -> str:
+    s = "_".join(str(p) for p in parts if p is not None and str(p) != "")
+    return "".join(c if c.isalnum() or c in "-_." else "-" for c in s)
+
+
+def save(fig, out_dir, name: str, formats=("png", "pdf"), dpi: int = 110) -> list[Path]:
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    files = []
+    for fmt in formats:
+        f = out_dir / f"{name}.{fmt}"
+        fig.savefig(f, dpi=dpi)
+        files.append(f)
+    plt.close(fig)
+    return files
+
+
+def pick_runs(runs: Runs, hand, obj, pick="median", need_rollout=True) -> pd.DataFrame:
+    """One representative run per CPG for (hand, object).
+
+    pick: 'median' (the seed whose final reward is nearest the median over seeds), 'best',
+    or an int seed. Finished runs are preferred; unfinished ones are used only if no finished run
+    of that CPG exists.
+    """
+    df = runs.runs[(runs.runs["hand"] == hand) & (runs.runs["object"] == obj)]
+    if need_rollout:
+        df = df[df["n_rollouts"] > 0]
+    chosen = []
+    for cpg in cpgs_of(df) if len(df) else []:
+        g = df[df["cpg"] == cpg]
+        if g["finished"].any():
+            g = g[g["finished"]]
+        if isinstance(pick, (int, np.integer)) and not isinstance(pick, bool):
+            g2 = g[g["seed"] == pick]
+            g = g2 if len(g2) else g
+            chosen.append(g.iloc[0])
+        elif pick == "best":
+            chosen.append(g.loc[g["final_reward"].idxmax()] if g["final_reward"].notna().any() else g.iloc[0])
+        else:
+            fr = g["final_reward"]
+            if fr.notna().any():
+                med = fr.median()
+                chosen.append(g.loc[(fr - med).abs().idxmin()])
+            else:
+                chosen.append(g.iloc[0])
+    return pd.DataFrame(chosen).reset_index(drop=True) if chosen else df.iloc[:0]
+
+
+def moving_average(x: np.ndarray, window: int) -> np.ndarray:
+    """Trailing moving average; the first window-1 points average what exists so far."""
+    x = np.asarray(x, dtype=float)
+    if window <= 1 or len(x) == 0:
+        return x.copy()
+    c = np.cumsum(np.insert(x, 0, 0.0))
+    out = np.empty_like(x)
+    w = min(window, len(x))
+    out[:w] = c[1:w + 1] / np.arange(1, w + 1)
+    out[w:] = (c[w + 1:] - c[1:len(x) - w + 1]) / w
+    return out

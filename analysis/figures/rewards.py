@@ -1,0 +1,91 @@
+"""Reward curves (paper Figs 5, 10, 16, 18): a panel per object, a line per CPG."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ..loading import Runs
+from .common import cpg_colour, cpg_label, cpgs_of, hand_label, moving_average, object_grid, plt
+
+
+def smoothed_rewards(runs: Runs, window: int = 50, hand=None) -> pd.DataFrame:
+    """Per run × trial: the moving average (``window`` trials) of its reward."""
+    t = runs.trials
+    if hand is not None:
+        t = t[t["hand"] == hand]
+    parts = []
+    for run, g in t.groupby("run", observed=True, sort=False):
+        parts.append(pd.DataFrame({
+            "run": run, "trial": g["trial"].to_numpy(),
+            "reward_smooth": moving_average(g["reward"].to_numpy(), window)}))
+    if not parts:
+        return pd.DataFrame(columns=["run", "trial", "reward_smooth"])
+    out = pd.concat(parts, ignore_index=True)
+    keys = runs.runs[["run", "hand", "object", "shape", "size", "cpg", "seed", "finished"]]
+    return out.merge(keys, on="run", how="left")
+
+
+def reward_curve_data(runs: Runs, hand, window: int = 50, band: str = "std") -> pd.DataFrame:
+    """One row per (object, CPG, trial): mean over seeds of the smoothed reward, band lo/hi.
+
+    band: 'std' (mean ± std over seeds) or 'minmax'. Every run's trials count, finished or not
+    (an unfinished run adds its trials so far; ``n_seeds`` says how many seeds a point averages).
+    """
+    if band not in ("std", "minmax"):
+        raise ValueError("band must be 'std' or 'minmax'")
+    s = smoothed_rewards(runs, window, hand)
+    cols = ["hand", "object", "size", "shape", "cpg", "trial", "mean", "lo", "hi", "n_seeds"]
+    if s.empty:
+        return pd.DataFrame(columns=cols)
+    g = s.groupby(["object", "size", "shape", "cpg", "trial"], sort=True)["reward_smooth"]
+    a = g.agg(["mean", "std", "min", "max", "count"]).reset_index()
+    if band == "std":
+        sd = a["std"].fillna(0.0)
+        a["lo"], a["hi"] = a["mean"] - sd, a["mean"] + sd
+    else:
+        a["lo"], a["hi"] = a["min"], a["max"]
+    a["hand"] = hand
+    return a.rename(columns={"count": "n_seeds"})[cols]
+
+
+def plot_reward_curves(data: pd.DataFrame, hand, window: int = 50, band: str = "std", runs_df=None):
+    """3×3 grid (rows sizes small/medium/large, columns shapes sphere/cylinder/cube)."""
+    sizes, shapes = object_grid(runs_df if runs_df is not None else data)
+    fig, axes = plt.subplots(len(sizes), len(shapes), figsize=(4.0 * len(shapes), 2.8 * len(sizes)),
+                             sharex=True, sharey=True, squeeze=False)
+    cpgs = cpgs_of(data) if len(data) else []
+    for r, size in enumerate(sizes):
+        for c, shape in enumerate(shapes):
+            ax = axes[r][c]
+            ax.set_title(f"{size} {shape}")
+            d = data[(data["size"] == size) & (data["shape"] == shape)]
+            for cpg in cpgs:
+                e = d[d["cpg"] == cpg]
+                if e.empty:
+                    continue
+                col = cpg_colour(cpg)
+                ax.fill_between(e["trial"], e["lo"], e["hi"], color=col, alpha=0.2, linewidth=0)
+                ax.plot(e["trial"], e["mean"], color=col, label=cpg_label(cpg), lw=1.2)
+            if d.empty:
+                ax.text(0.5, 0.5, "no runs", transform=ax.transAxes, ha="center", va="center",
+                        color="0.5")
+            if r == len(sizes) - 1:
+                ax.set_xlabel("trial")
+            if c == 0:
+                ax.set_ylabel("reward (rad)")
+            ax.grid(alpha=0.3)
+    handles, labels = [], []
+    for ax in axes.flat:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    if handles:
+        fig.legend(handles, labels, loc="upper right", ncol=len(labels), frameon=False)
+    band_txt = "± std" if band == "std" else "min–max"
+    fig.suptitle(f"Reward during learning — {hand_label(hand)} "
+                 f"(mean over seeds, band {band_txt}, moving average {window} trials)", x=0.02,
+                 ha="left")
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    return fig

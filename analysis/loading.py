@@ -1,0 +1,376 @@
+"""Read any set of run folders into tidy pandas frames.
+
+A run folder is any folder holding ``.hydra/config.yaml`` (docs/architecture.md, "Outputs").
+PATHs may be single runs, Hydra sweep folders (numbered job folders), or any tree of them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterable
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+from omegaconf import DictConfig, ListConfig, OmegaConf
+
+SLOTS = ("FE_I", "AA_I", "FE_T", "ROT_T")
+SIZES = ("small", "medium", "large")
+SHAPES = ("sphere", "cylinder", "cube")
+CPG_ORDER = ("S", "M", "C", "H")
+SIZE_M = {"small": 0.028, "medium": 0.032, "large": 0.036}   # radius or cube edge (paper §3)
+KEYS = ("hand", "object", "shape", "size", "cpg", "learner", "seed")
+FINAL_FRACTION = 0.05       # SPEC §2: final reward = mean over the last 5% of trials
+_ROLLOUT_RE = re.compile(r"trial_(\d+)\.parquet$")
+
+
+class NoRunsError(RuntimeError):
+    """No run folder (.hydra/config.yaml) under the given paths."""
+
+
+def _select(cfg, key, default=None):
+    try:
+        v = OmegaConf.select(cfg, key, default=default, throw_on_resolution_failure=False)
+    except Exception:  # pragma: no cover - malformed interpolations
+        return default
+    if isinstance(v, (DictConfig, ListConfig)):
+        return OmegaConf.to_container(v, resolve=False)
+    return v
+
+
+def size_label(size) -> str:
+    """'small'/'medium'/'large' from a label or a length in metres (radius / edge)."""
+    if size is None:
+        return "unknown"
+    if isinstance(size, str):
+        try:
+            size = float(size)
+        except ValueError:
+            return size
+    for lab, m in SIZE_M.items():
+        if abs(float(size) - m) < 5e-4:
+            return lab
+    return f"{float(size):g}"
+
+
+def object_dimension_m(obj_cfg: dict | None, size=None) -> float:
+    """Radius (sphere, cylinder) or edge (cube) in metres, from the object's config."""
+    obj_cfg = obj_cfg or {}
+    for key in ("radius", "edge", "size_m", "dimension", "half_extent"):
+        v = obj_cfg.get(key)
+        if isinstance(v, (int, float)):
+            return float(v) * (2 if key == "half_extent" else 1)
+    v = obj_cfg.get("size", size)
+    if isinstance(v, (int, float)):
+        return float(v)
+    return SIZE_M.get(str(v), float("nan"))
+
+
+def cpg_key(name) -> str:
+    """Normalise a CPG name ('H', 'CPG-H', 'cpg_h', 'hierarchical') to S/M/C/H where possible."""
+    s = str(name).strip()
+    u = re.sub(r"^(cpg)[-_ ]?", "", s, flags=re.I).upper()
+    aliases = {"SIMPLE": "S", "MEDIUM": "M", "COMPLEX": "C", "HIERARCHICAL": "H"}
+    return aliases.get(u, u if u in CPG_ORDER else s)
+
+
+def cpg_sort_key(name) -> tuple:
+    k = cpg_key(name)
+    return (CPG_ORDER.index(k) if k in CPG_ORDER else len(CPG_ORDER), str(name))
+
+
+def find_run_dirs(paths: Iterable[str | os.PathLike]) -> list[Path]:
+    """Every folder holding .hydra/config.yaml under ``paths`` (a run is not searched further)."""
+    found: list[Path] = []
+    seen = set()
+    for p in paths:
+        p = Path(p)
+        if not p.exists():
+            continue
+        if (p / ".hydra" / "config.yaml").is_file():
+            dirs = [p]
+        else:
+            dirs = []
+            for root, sub, _files in os.walk(p):
+                r = Path(root)
+                if (r / ".hydra" / "config.yaml").is_file():
+                    dirs.append(r)
+                    sub[:] = []          # a run folder's insides are not other runs
+                    continue
+                sub[:] = sorted(d for d in sub if d not in (".hydra", "figures", "rollouts"))
+        for d in dirs:
+            rp = d.resolve()
+            if rp not in seen:
+                seen.add(rp)
+                found.append(d)
+
+    def order(d: Path):  # numbered Hydra jobs in numeric order
+        return [(0, int(x), "") if x.isdigit() else (1, 0, x) for x in d.parts]
+    return sorted(found, key=order)
+
+
+def parse_overrides(items) -> dict[str, str]:
+    """Hydra's overrides.yaml list ('a.b=1', '+x=2', '~y') -> {'a.b': '1', 'x': '2', 'y': None}."""
+    out: dict[str, str] = {}
+    for it in items or []:
+        it = str(it)
+        key, _, val = it.partition("=")
+        key = key.lstrip("+~")
+        out[key] = val if _ else None
+    return out
+
+
+def rollout_files(run_dir: Path) -> list[tuple[int, Path]]:
+    d = Path(run_dir) / "rollouts"
+    if not d.is_dir():
+        return []
+    out = []
+    for f in d.iterdir():
+        m = _ROLLOUT_RE.search(f.name)
+        if m:
+            out.append((int(m.group(1)), f))
+    return sorted(out)
+
+
+def final_reward(rewards: np.ndarray, fraction: float = FINAL_FRACTION) -> float:
+    """Mean reward over the last ``fraction`` of the trials (at least one trial)."""
+    n = len(rewards)
+    if n == 0:
+        return float("nan")
+    k = max(1, math.ceil(fraction * n))
+    return float(np.mean(rewards[-k:]))
+
+
+@dataclass
+class Runs:
+    """Tidy frames over a set of runs.
+
+    ``runs``: one row per run (keys, overrides as ``override.<key>``, ``finished``, ``n_trials``,
+    ``final_reward`` = mean reward over the last 5% of its trials, ``result.*`` from result.json).
+    ``trials``: one row per run × trial (trials.parquet + keys).
+    ``rollouts``: one row per run × rollout step (rollouts/*.parquet + keys + ``rollout_trial``);
+    read on first access (it can be large); ``rollout(run, trial)`` reads one.
+    """
+
+    runs: pd.DataFrame
+    trials: pd.DataFrame
+    skipped: list[tuple[str, str]] = field(default_factory=list)
+    configs: dict[str, dict] = field(default_factory=dict, repr=False)
+    _rollouts: pd.DataFrame | None = field(default=None, repr=False)
+    _rollout_cache: dict = field(default_factory=dict, repr=False)
+
+    # -- selections --------------------------------------------------------------------------
+    @property
+    def unfinished(self) -> list[str]:
+        return self.runs.loc[~self.runs["finished"], "run"].tolist()
+
+    @property
+    def hands(self) -> list[str]:
+        return sorted(self.runs["hand"].unique(), key=lambda h: (str(h).lower() != "icub", str(h)))
+
+    def run_info(self, run: str) -> pd.Series:
+        return self.runs.set_index("run").loc[run]
+
+    def config(self, run: str) -> DictConfig:
+        """The run's composed config (.hydra/config.yaml), unresolved."""
+        return OmegaConf.load(Path(self.run_info(run)["path"]) / ".hydra" / "config.yaml")
+
+    def rollout_trials(self, run: str) -> list[int]:
+        return [t for t, _ in rollout_files(Path(self.run_info(run)["path"]))]
+
+    def rollout(self, run: str, trial: int | None = None) -> pd.DataFrame | None:
+        """One rollout of a run (the last one when ``trial`` is None), keys attached; None if absent."""
+        files = rollout_files(Path(self.run_info(run)["path"]))
+        if not files:
+            return None
+        if trial is None:
+            trial, f = files[-1]
+        else:
+            f = dict(files).get(int(trial))
+            if f is None:
+                return None
+        key = (run, int(trial))
+        if key not in self._rollout_cache:
+            try:
+                df = pq.read_table(f).to_pandas()
+            except Exception as e:
+                print(f"analysis: skipped rollout {f}: unreadable ({type(e).__name__}: {e})")
+                return None
+            info = self.run_info(run)
+            df.insert(0, "rollout_trial", int(trial))
+            df.insert(0, "run", run)
+            for k in KEYS:
+                df[k] = info[k]
+            self._rollout_cache[key] = df
+        return self._rollout_cache[key]
+
+    @property
+    def rollouts(self) -> pd.DataFrame:
+        if self._rollouts is None:
+            parts = []
+            for run in self.runs["run"]:
+                for tr in self.rollout_trials(run):
+                    df = self.rollout(run, tr)
+                    if df is not None:
+                        parts.append(df)
+            self._rollouts = (pd.concat(parts, ignore_index=True) if parts
+                              else pd.DataFrame(columns=["run", "rollout_trial", "step", *KEYS]))
+        return self._rollouts
+
+    def subset(self, **where) -> pd.DataFrame:
+        """Rows of ``runs`` matching key=value (value may be a list)."""
+        m = pd.Series(True, index=self.runs.index)
+        for k, v in where.items():
+            m &= self.runs[k].isin(v if isinstance(v, (list, tuple, set)) else [v])
+        return self.runs[m]
+
+
+def _read_run(d: Path):
+    """-> (info dict, trials frame) or raises ValueError with a one-line reason."""
+    cfg_path = d / ".hydra" / "config.yaml"
+    try:
+        cfg = OmegaConf.load(cfg_path)
+    except Exception as e:
+        raise ValueError(f".hydra/config.yaml unreadable ({type(e).__name__})") from e
+    tp = d / "trials.parquet"
+    if not tp.is_file():
+        raise ValueError("trials.parquet missing")
+    try:
+        trials = pq.read_table(tp).to_pandas()
+    except Exception as e:
+        raise ValueError(f"trials.parquet corrupt ({type(e).__name__}: {str(e)[:80]})") from e
+    if "reward" not in trials.columns:
+        raise ValueError("trials.parquet has no 'reward' column")
+    if "trial" not in trials.columns:
+        trials.insert(0, "trial", np.arange(len(trials)))
+    trials = trials.sort_values("trial", kind="stable").reset_index(drop=True)
+
+    obj = _select(cfg, "object", {}) or {}
+    obj = obj if isinstance(obj, dict) else {}
+    size_raw = obj.get("size")
+    info = {
+        "path": str(d),
+        "hand": str(_select(cfg, "hand.name", "unknown")),
+        "object": str(obj.get("name", "unknown")),
+        "shape": str(obj.get("shape", "unknown")),
+        "size": size_label(size_raw),
+        "size_m": object_dimension_m(obj, size_raw),
+        "height_m": float(obj["height"]) if isinstance(obj.get("height"), (int, float)) else np.nan,
+        "cpg": str(_select(cfg, "cpg.name", "unknown")),
+        "learner": str(_select(cfg, "learner.name", "unknown")),
+        "seed": _select(cfg, "seed", None),
+        "thumb_opposition": _select(cfg, "hand.thumb.opposition", None),
+        "trials_planned": _select(cfg, "trials", None),
+    }
+    ov_path = d / ".hydra" / "overrides.yaml"
+    overrides = {}
+    if ov_path.is_file():
+        try:
+            overrides = parse_overrides(OmegaConf.to_container(OmegaConf.load(ov_path)))
+        except Exception:
+            overrides = {}
+    info["overrides"] = overrides
+    res_path = d / "result.json"
+    result = None
+    if res_path.is_file():
+        try:
+            result = json.loads(res_path.read_text())
+        except Exception:
+            result = None  # a broken mark is not a finished run
+    info["finished"] = isinstance(result, dict)
+    info["result"] = result if isinstance(result, dict) else {}
+    info["n_trials"] = len(trials)
+    info["final_reward"] = final_reward(trials["reward"].to_numpy(dtype=float))
+    info["n_rollouts"] = len(rollout_files(d))
+    return info, trials, OmegaConf.to_container(cfg, resolve=False)
+
+
+def _run_ids(dirs: list[Path]) -> list[str]:
+    """Short unique ids: paths relative to the deepest common parent of all runs."""
+    if len(dirs) == 1:
+        return [dirs[0].resolve().name or str(dirs[0])]
+    res = [d.resolve() for d in dirs]
+    common = Path(os.path.commonpath([str(r) for r in res]))
+    ids = [str(r.relative_to(common)) for r in res]
+    return [i if i != "." else r.name for i, r in zip(ids, res)]
+
+
+def load_runs(paths, quiet: bool = False) -> Runs:
+    """Read every run folder under ``paths`` (str, Path or a list of them).
+
+    Corrupt runs (missing/unreadable trials.parquet or config) are reported in one line each and
+    skipped; unfinished runs (no result.json) are read, flagged ``finished=False`` and listed.
+    Raises NoRunsError if there is no run folder at all.
+    """
+    if isinstance(paths, (str, os.PathLike)):
+        paths = [paths]
+    paths = list(paths)
+    for p in paths:
+        if not Path(p).exists():
+            print(f"analysis: {p}: no such folder")
+    dirs = find_run_dirs(paths)
+    if not dirs:
+        raise NoRunsError(f"no run folders (.hydra/config.yaml) under {', '.join(map(str, paths))}")
+    ids = _run_ids(dirs)
+    infos, trial_parts, skipped, configs = [], [], [], {}
+    for rid, d in zip(ids, dirs):
+        try:
+            info, trials, cfg = _read_run(d)
+        except ValueError as e:
+            skipped.append((str(d), str(e)))
+            if not quiet:
+                print(f"analysis: skipped run folder {d}: {e}")
+            continue
+        info["run"] = rid
+        infos.append(info)
+        trial_parts.append(trials)
+        configs[rid] = cfg
+    if not infos:
+        raise NoRunsError("no readable run folders under " + ", ".join(map(str, paths))
+                          + f" ({len(skipped)} skipped)")
+
+    ov_keys = sorted({k for i in infos for k in i["overrides"]})
+    res_keys = sorted({k for i in infos for k, v in i["result"].items() if np.isscalar(v)})
+    rows = []
+    for i in infos:
+        row = {k: v for k, v in i.items() if k not in ("overrides", "result")}
+        for k in ov_keys:
+            row[f"override.{k}"] = i["overrides"].get(k)
+        for k in res_keys:
+            row[f"result.{k}"] = i["result"].get(k)
+        rows.append(row)
+    runs = pd.DataFrame(rows)
+    front = ["run", *KEYS, "finished", "n_trials", "final_reward", "size_m"]
+    runs = runs[front + [c for c in runs.columns if c not in front]]
+
+    # trials: concatenate, then attach the keys by run index (categoricals: cheap at 10^6 rows)
+    lengths = np.array([len(t) for t in trial_parts])
+    run_idx = np.repeat(np.arange(len(trial_parts)), lengths)
+    trials = pd.concat(trial_parts, ignore_index=True, sort=False)
+    if "object" in trials.columns:   # the per-trial object name; the key comes from the config
+        trials = trials.rename(columns={"object": "trial_object"})
+    key_cols = ["run", *KEYS, "finished"] + [f"override.{k}" for k in ov_keys]
+    attach = {}
+    for col in key_cols:
+        vals = runs[col]
+        if col in ("seed",) or vals.dtype == bool:
+            attach[col] = vals.to_numpy()[run_idx]
+        else:
+            cat = pd.Categorical(vals.astype("string").fillna("<none>"))
+            attach[col] = pd.Categorical.from_codes(cat.codes[run_idx], cat.categories)
+    trials = pd.concat([pd.DataFrame(attach), trials], axis=1)
+
+    out = Runs(runs=runs, trials=trials, skipped=skipped, configs=configs)
+    if not quiet:
+        n_unf = int((~runs["finished"]).sum())
+        print(f"analysis: {len(runs)} runs, {len(trials)} trials"
+              + (f", {len(skipped)} skipped" if skipped else ""))
+        if n_unf:
+            print(f"analysis: {n_unf} unfinished run(s) (no result.json; excluded from final-reward "
+                  f"means): {', '.join(out.unfinished)}")
+    return out

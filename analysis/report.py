@@ -1,0 +1,91 @@
+"""draw_all: every table and figure of the analysis, into one folder."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from . import tables
+from .animation import animate_rollout
+from .figures import gates as fg
+from .figures import rewards as fr
+from .figures import rollouts as fro
+from .figures.common import objects_of, save, slug
+from .loading import Runs, cpg_key
+
+
+def _gif_run(runs: Runs):
+    """The run to animate: among runs with a rollout, finished ones first, CPG-H first, then the
+    highest final reward."""
+    r = runs.runs[runs.runs["n_rollouts"] > 0]
+    if r.empty:
+        return None
+    r = r.assign(_f=r["finished"].astype(int), _h=(r["cpg"].map(cpg_key) == "H").astype(int))
+    return r.sort_values(["_f", "_h", "final_reward"], ascending=False).iloc[0]["run"]
+
+
+def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=("png", "pdf"),
+             pick="median", gif: bool = True, details: bool = True, quiet: bool = False) -> dict:
+    """Write all tables and figures into ``out_dir``.
+
+    Returns {name: {"files": [Path, ...], "data": DataFrame}} — the data each figure draws.
+    ``details``: also the per-object rollout figures (contacts, fingertips, joints) and gates.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    done: dict = {}
+    t0 = time.perf_counter()
+
+    def put(name, files, data):
+        done[name] = {"files": list(files), "data": data}
+        if not quiet:
+            for f in files:
+                print(f"analysis: wrote {f}")
+
+    table = tables.final_reward_table(runs)
+    put("final_reward_table", tables.write_tables(table, out_dir), table)
+    for hand in runs.hands:
+        if (table["hand"] == hand).any():
+            fig = tables.plot_final_reward_heatmap(table, hand)
+            put(f"final_reward_{hand}", save(fig, out_dir, slug("final_reward", hand), formats),
+                table[table["hand"] == hand])
+        d = fr.reward_curve_data(runs, hand, window, band)
+        fig = fr.plot_reward_curves(d, hand, window, band, runs.runs[runs.runs["hand"] == hand])
+        put(f"reward_curves_{hand}", save(fig, out_dir, slug("reward_curves", hand), formats), d)
+
+        if not details:
+            continue
+        for obj, _size, _shape in objects_of(runs.runs[runs.runs["hand"] == hand]):
+            for kind, data_fn, plot_fn in (("contacts", fro.contact_data, fro.plot_contacts),
+                                           ("fingertips", fro.fingertip_data, fro.plot_fingertips),
+                                           ("joints", fro.joint_data, fro.plot_joints)):
+                d = data_fn(runs, hand, obj, pick)
+                if len(d):
+                    name = slug(kind, hand, obj)
+                    put(name, save(plot_fn(d, hand), out_dir, name, formats), d)
+            d = fg.gate_data(runs, hand, obj, window)
+            if len(d):
+                name = slug("gates", hand, obj)
+                put(name, save(fg.plot_gates(d, hand, window), out_dir, name, formats), d)
+
+    d = fro.out_vector_data(runs, pick=pick)
+    if (d["source"] == "run").any():
+        csv = out_dir / "out_vector.csv"
+        fro.out_vector_wide(d).to_csv(csv, index=False, float_format="%.4f")
+        put("out_vector", [csv, *save(fro.plot_out_vector(d), out_dir, "out_vector", formats)], d)
+
+    if gif:
+        run = _gif_run(runs)
+        if run is None:
+            if not quiet:
+                print("analysis: GIF skipped: no run has a rollout")
+        else:
+            p = animate_rollout(runs, run, out_dir / f"{slug('rollout', run)}.gif", quiet=quiet)
+            if p is not None:
+                put("animation", [p], pd.DataFrame({"run": [run]}))
+    if not quiet:
+        n = sum(len(v["files"]) for v in done.values())
+        print(f"analysis: {n} files in {out_dir} ({time.perf_counter() - t0:.1f} s)")
+    return done

@@ -1,0 +1,468 @@
+"""analysis/: loading run folders, the data behind every figure and table, the CLI, the notebook."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import types
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import pytest  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT), str(Path(__file__).resolve().parent)]
+
+import synthetic_runs as syn  # noqa: E402
+
+import analysis  # noqa: E402
+from analysis import paper_values, tables  # noqa: E402
+from analysis.animation import animate_rollout, rollout_frames  # noqa: E402
+from analysis.figures import gates, rewards, rollouts  # noqa: E402
+from analysis.figures.common import moving_average  # noqa: E402
+from analysis.loading import SIZE_M  # noqa: E402
+
+N_TRIALS = 120
+
+
+@pytest.fixture(scope="session")
+def grid(tmp_path_factory):
+    """iCub 3×3 objects × 4 CPGs × 2 seeds (a Hydra-like sweep); job 1 (small sphere, S, seed 1)
+    is unfinished."""
+    root = tmp_path_factory.mktemp("grid") / "sweep"
+    syn.write_sweep(root, hands=("icub",), seeds=(0, 1), n_trials=N_TRIALS, unfinished=(1,),
+                    rollout_trials=[0, N_TRIALS - 1])
+    return root
+
+
+@pytest.fixture(scope="session")
+def grid_runs(grid):
+    return analysis.load_runs(grid, quiet=True)
+
+
+@pytest.fixture(scope="session")
+def small(tmp_path_factory):
+    """A mixture: a DLR sweep over the three spheres (H and C, 2 seeds) plus one single iCub run."""
+    base = tmp_path_factory.mktemp("small")
+    syn.write_sweep(base / "dlr", hands=("dlr",), shapes=("sphere",), cpgs=("C", "H"), seeds=(0, 1),
+                    n_trials=80)
+    syn.write_run(base / "single", "icub", "cube", "large", "C", 3, 80,
+                  extra_overrides=["hand.thumb.opposition=fixed"])
+    return base
+
+
+# --- loading ----------------------------------------------------------------------------------
+
+def test_load_sweep_keys_overrides_and_frames(grid_runs):
+    r = grid_runs
+    assert len(r.runs) == 72 and r.runs["run"].is_unique
+    assert len(r.trials) == 71 * N_TRIALS + N_TRIALS // 2        # the unfinished run wrote half
+    for col in ("hand", "object", "shape", "size", "cpg", "learner", "seed", "finished",
+                "override.hand", "override.object", "override.cpg", "override.seed"):
+        assert col in r.trials.columns and col in r.runs.columns
+    assert set(r.runs["size"]) == {"small", "medium", "large"}     # from size in metres
+    assert set(r.runs["shape"]) == {"sphere", "cylinder", "cube"}
+    assert set(r.runs["cpg"]) == {"S", "M", "C", "H"} and set(r.runs["seed"]) == {0, 1}
+    assert np.allclose(sorted(r.runs["size_m"].unique()), sorted(SIZE_M.values()))
+    one = r.runs.set_index("run").loc["5"]
+    assert (one["hand"], one["object"], one["cpg"], one["seed"]) == ("icub", "sphere_small", "C", 1)
+    assert one["override.object"] == "sphere_small" and one["override.seed"] == "1"
+    t = r.trials[r.trials["run"] == "5"]
+    assert (t["object"] == "sphere_small").all() and (t["cpg"] == "C").all()
+    assert t["trial"].tolist() == list(range(N_TRIALS))
+    # rollouts: one row per run × step, keyed
+    ro = r.rollouts
+    assert len(ro) == 2 * 71 * 300 + 300                           # the unfinished run: trial 0 only
+    assert {"run", "rollout_trial", "step", "contact", "q.FE_I", "tip.index.x", "cpg"} <= set(ro.columns)
+    assert sorted(ro["rollout_trial"].unique()) == [0, N_TRIALS - 1]
+    assert r.rollout("5")["rollout_trial"].iloc[0] == N_TRIALS - 1  # the last by default
+
+
+def test_final_reward_is_mean_of_last_5_percent(grid_runs, grid):
+    raw = pd.read_parquet(grid / "7" / "trials.parquet")
+    k = math.ceil(0.05 * N_TRIALS)
+    assert grid_runs.runs.set_index("run").loc["7", "final_reward"] == pytest.approx(
+        raw["reward"].iloc[-k:].mean())
+
+
+def test_mixture_of_sweep_and_single_run(small, capsys):
+    r = analysis.load_runs([small / "dlr", small / "single"])
+    out = capsys.readouterr().out
+    assert "13 runs" in out and "unfinished" not in out
+    assert set(r.runs["hand"]) == {"dlr", "icub"} and r.runs["run"].is_unique
+    single = r.runs[r.runs["hand"] == "icub"].iloc[0]
+    assert single["override.hand.thumb.opposition"] == "fixed" and single["seed"] == 3
+    assert pd.isna(r.runs[r.runs["hand"] == "dlr"]["override.hand.thumb.opposition"]).all()
+    # a single run folder given directly, and a parent of everything
+    assert len(analysis.load_runs(small / "single", quiet=True).runs) == 1
+    assert len(analysis.load_runs(small, quiet=True).runs) == 13
+
+
+def test_unfinished_flagged_printed_and_excluded(grid, capsys):
+    r = analysis.load_runs(grid)
+    out = capsys.readouterr().out
+    line = [ln for ln in out.splitlines() if "unfinished" in ln]
+    assert len(line) == 1 and line[0].rstrip().endswith(": 1")      # lists the run id
+    assert r.unfinished == ["1"] and not r.runs.set_index("run").loc["1", "finished"]
+    assert not r.trials.loc[r.trials["run"] == "1", "finished"].any()
+    t = tables.final_reward_table(r)
+    cell = t[(t["object"] == "sphere_small") & (t["cpg"] == "S")].iloc[0]
+    assert cell["n"] == 1 and cell["n_unfinished"] == 1 and cell["seeds"] == "0"
+    finished_only = r.runs.set_index("run").loc["0", "final_reward"]   # seed 0 alone
+    assert cell["mean"] == pytest.approx(finished_only) and np.isnan(cell["std"])
+
+
+def test_bad_inputs(tmp_path, capsys):
+    syn.write_run(tmp_path / "ok", n_trials=40)
+    syn.write_run(tmp_path / "corrupt", n_trials=40)
+    (tmp_path / "corrupt" / "trials.parquet").write_bytes(b"not a parquet file")
+    syn.write_run(tmp_path / "missing", n_trials=40)
+    (tmp_path / "missing" / "trials.parquet").unlink()
+    r = analysis.load_runs(tmp_path)
+    out = capsys.readouterr().out.splitlines()
+    assert r.runs["path"].tolist() == [str(tmp_path / "ok")]
+    bad = [ln for ln in out if "skipped run folder" in ln]
+    assert len(bad) == 2
+    assert any(str(tmp_path / "corrupt") in ln and "corrupt" in ln for ln in bad)
+    assert any(str(tmp_path / "missing") in ln and "trials.parquet missing" in ln for ln in bad)
+    assert {Path(p).name for p, _ in r.skipped} == {"corrupt", "missing"}
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(analysis.NoRunsError, match="empty"):
+        analysis.load_runs(empty, quiet=True)
+
+
+def test_cli_no_runs_exits_nonzero(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "analysis", str(tmp_path)], cwd=ROOT,
+                       capture_output=True, text=True)
+    assert p.returncode != 0
+    lines = [ln for ln in (p.stdout + p.stderr).splitlines() if ln.strip()]
+    assert len(lines) == 1 and str(tmp_path) in lines[0] and "no run" in lines[0]
+
+
+# --- reward curves ----------------------------------------------------------------------------
+
+def test_reward_curves_data_and_panels(grid_runs):
+    d = rewards.reward_curve_data(grid_runs, "icub", window=10, band="std")
+    assert set(zip(d["size"], d["shape"])) == {(s, sh) for s in SIZE_M for sh in syn.SHAPES}
+    assert set(d["cpg"]) == {"S", "M", "C", "H"}
+    # one point by hand: small cube, CPG-H, trial 50: mean ± std over seeds of the moving average
+    runs = grid_runs.runs
+    ids = runs[(runs["object"] == "cube_small") & (runs["cpg"] == "H")]["run"]
+    vals = [moving_average(grid_runs.trials.loc[grid_runs.trials["run"] == i, "reward"].to_numpy(), 10)[50]
+            for i in ids]
+    e = d[(d["object"] == "cube_small") & (d["cpg"] == "H") & (d["trial"] == 50)].iloc[0]
+    assert e["mean"] == pytest.approx(np.mean(vals)) and e["n_seeds"] == 2
+    assert e["hi"] - e["mean"] == pytest.approx(np.std(vals, ddof=1))
+    mm = rewards.reward_curve_data(grid_runs, "icub", window=10, band="minmax")
+    e = mm[(mm["object"] == "cube_small") & (mm["cpg"] == "H") & (mm["trial"] == 50)].iloc[0]
+    assert (e["lo"], e["hi"]) == pytest.approx((min(vals), max(vals)))
+
+    fig = rewards.plot_reward_curves(d, "icub", 10, "std", runs)
+    axes = fig.axes
+    assert len(axes) == 9
+    assert [a.get_title() for a in axes[:3]] == ["small sphere", "small cylinder", "small cube"]
+    assert axes[8].get_title() == "large cube"
+    for a in axes:
+        assert [ln.get_label() for ln in a.get_lines()] == ["CPG-S", "CPG-M", "CPG-C", "CPG-H"]
+    assert [a.get_xlabel() for a in axes[6:]] == ["trial"] * 3
+    assert [axes[i].get_ylabel() for i in (0, 3, 6)] == ["reward (rad)"] * 3
+    # the H line of the small-cube panel draws exactly the data's mean
+    y = axes[2].get_lines()[3].get_ydata()
+    assert np.allclose(y, d[(d["object"] == "cube_small") & (d["cpg"] == "H")]["mean"])
+
+
+def test_reward_curves_empty_panels_for_missing_objects(small):
+    r = analysis.load_runs(small / "dlr", quiet=True)
+    d = rewards.reward_curve_data(r, "dlr", 5)
+    fig = rewards.plot_reward_curves(d, "dlr", 5, runs_df=r.runs)
+    assert len(fig.axes) == 9
+    assert [len(a.get_lines()) for a in fig.axes] == [2, 0, 0] * 3     # spheres only, C and H
+
+
+# --- final-reward tables ------------------------------------------------------------------------
+
+def test_final_reward_table_best_and_paper(grid_runs, tmp_path):
+    t = tables.final_reward_table(grid_runs)
+    assert len(t) == 36 and set(t["hand"]) == {"icub"}
+    for obj, g in t.groupby("object"):
+        assert g["best"].sum() == 1 and g.loc[g["best"], "mean"].iloc[0] == g["mean"].max()
+        assert g["paper_best"].sum() == 1
+    e = t[(t["object"] == "sphere_small") & (t["cpg"] == "H")].iloc[0]
+    assert e["paper"] == 5.68 and e["paper_best"]
+    fin = grid_runs.runs[(grid_runs.runs["object"] == "sphere_small") & (grid_runs.runs["cpg"] == "H")]
+    assert e["mean"] == pytest.approx(fin["final_reward"].mean())
+    assert e["std"] == pytest.approx(fin["final_reward"].std(ddof=1)) and e["n"] == 2
+    md = tables.to_markdown(t)
+    assert "| object | CPG-S | CPG-M | CPG-C | CPG-H |" in md
+    rows = [ln for ln in md.splitlines() if ln.startswith("| ") and "object" not in ln]
+    assert len(rows) == 9 and all(ln.count("**") == 2 for ln in rows)   # one bold best per object
+    assert "paper 5.68*" in md and "Table 3" in md
+    csv, mdf = tables.write_tables(t, tmp_path)
+    back = pd.read_csv(csv)
+    assert list(back.columns) == tables.COLUMNS and len(back) == 36
+
+    fig = tables.plot_final_reward_heatmap(t, "icub")
+    ax = fig.axes[0]
+    boxes = [p for p in ax.patches if p.get_label() == "best"]
+    assert len(boxes) == 9
+    objs = list(dict.fromkeys(t["object"]))
+    cpgs = ["S", "M", "C", "H"]
+    want = {(cpgs.index(c) - 0.5, objs.index(o) - 0.5) for o, c in t.loc[t["best"], ["object", "cpg"]].values}
+    assert {tuple(np.round(b.get_xy(), 6)) for b in boxes} == want
+    assert [x.get_text() for x in ax.get_xticklabels()] == ["CPG-S", "CPG-M", "CPG-C", "CPG-H"]
+    assert ax.get_yticklabels()[0].get_text() == "small sphere"
+    assert sum("paper 5.68" in x.get_text() for x in ax.texts) == 1
+
+
+def test_paper_values_copied_into_project():
+    f = paper_values.final_rewards()
+    assert len(f) == 72 and set(f["hand"]) == {"icub", "dlr"} and set(f["cpg"]) == {"S", "M", "C", "H"}
+    t5 = paper_values.table5()
+    assert len(t5) == 18 and list(t5.columns[2:]) == ["sphere_small", "sphere_medium", "sphere_large"]
+    for p in (ROOT / "analysis").rglob("*.py"):                    # never ../shared at run time
+        text = p.read_text()
+        assert "../shared" not in text and "/work/shared" not in text and "shared/paper" not in text, p
+
+
+# --- rollout figures --------------------------------------------------------------------------
+
+def test_contacts(grid_runs):
+    d = rollouts.contact_data(grid_runs, "icub", "sphere_medium")
+    assert set(d["cpg"]) == {"S", "M", "C", "H"} and set(d["contact"]) <= {0, 1, 2, 3}
+    assert (d.groupby("cpg").size() == 300).all() and (d["rollout_trial"] == N_TRIALS - 1).all()
+    run = d[d["cpg"] == "M"]["run"].iloc[0]
+    assert np.array_equal(d[d["cpg"] == "M"]["contact"], grid_runs.rollout(run)["contact"])
+    fig = rollouts.plot_contacts(d, "icub")
+    assert len(fig.axes) == 4
+    for a, cpg in zip(fig.axes, ["S", "M", "C", "H"]):
+        assert [x.get_text() for x in a.get_yticklabels()] == ["none", "index", "thumb", "both"]
+        assert a.get_title(loc="left").startswith(f"CPG-{cpg}")
+    assert fig.axes[-1].get_xlabel() == "time (s)"
+
+
+def test_pick_median_seed_and_unfinished_avoided(grid_runs):
+    d = rollouts.contact_data(grid_runs, "icub", "sphere_small")
+    assert d[d["cpg"] == "S"]["run"].iloc[0] == "0"              # seed 1 ('1') is unfinished
+    best = rollouts.contact_data(grid_runs, "icub", "cube_large", pick="best")
+    r = grid_runs.runs
+    for cpg, g in best.groupby("cpg"):
+        c = r[(r["object"] == "cube_large") & (r["cpg"] == cpg)]
+        assert g["run"].iloc[0] == c.loc[c["final_reward"].idxmax(), "run"]
+    seed1 = rollouts.contact_data(grid_runs, "icub", "cube_large", pick=1)
+    assert set(seed1["seed"]) == {1}
+
+
+def test_fingertips(grid_runs):
+    from matplotlib.patches import Circle, Rectangle
+
+    for obj, patch, dim in (("sphere_large", Circle, 0.036), ("cube_small", Rectangle, 0.028)):
+        d = rollouts.fingertip_data(grid_runs, "icub", obj)
+        assert set(d["finger"]) == {"index", "thumb"} and set(d["cpg"]) == {"S", "M", "C", "H"}
+        run = d["run"].iloc[0]
+        ro = grid_runs.rollout(run)
+        thumb = d[(d["run"] == run) & (d["finger"] == "thumb")]
+        assert np.allclose(thumb[["x", "y", "z"]].to_numpy(),
+                           ro[["tip.thumb.x", "tip.thumb.y", "tip.thumb.z"]].to_numpy())
+        fig = rollouts.plot_fingertips(d, "icub")
+        assert len(fig.axes) == 8
+        top, bottom = fig.axes[0::2], fig.axes[1::2]
+        assert all(a.name == "3d" for a in top) and all(a.name == "rectilinear" for a in bottom)
+        for a in fig.axes:
+            labels = [ln.get_label() for ln in a.get_lines()]
+            assert "index" in labels and "thumb" in labels
+        for a in bottom:
+            assert (a.get_xlabel(), a.get_ylabel()) == ("x (m)", "y (m)")
+            obj_patch = [p for p in a.patches if p.get_label() == "object"]
+            assert len(obj_patch) == 1 and isinstance(obj_patch[0], patch)
+            if patch is Circle:
+                assert obj_patch[0].get_radius() == pytest.approx(dim)
+            else:
+                assert obj_patch[0].get_width() == pytest.approx(dim)
+                assert obj_patch[0].get_xy() == pytest.approx((-dim / 2, -dim / 2))
+
+
+def test_joints(grid_runs):
+    d = rollouts.joint_data(grid_runs, "icub", "cylinder_small")
+    assert set(d["slot"]) == {"FE_I", "AA_I", "FE_T", "ROT_T"}
+    assert set(d.loc[d["slot"] == "ROT_T", "label"]) == {"ROT_T (O_T)"}     # iCub: active opposition
+    run = d["run"].iloc[0]
+    ro = grid_runs.rollout(run)
+    e = d[(d["run"] == run) & (d["slot"] == "FE_T")]
+    assert np.allclose(e["q_des"], np.degrees(ro["q_des.FE_T"])) and np.allclose(e["q"], np.degrees(ro["q.FE_T"]))
+    fig = rollouts.plot_joints(d, "icub")
+    assert len(fig.axes) == 16
+    for a in fig.axes:
+        assert [ln.get_label() for ln in a.get_lines()] == ["desired", "real"]
+    assert [fig.axes[i * 4].get_ylabel() for i in range(4)] == [
+        "FE_I (deg)", "AA_I (deg)", "FE_T (deg)", "ROT_T (O_T) (deg)"]
+    assert [a.get_title()[:5] for a in fig.axes[:4]] == ["CPG-S", "CPG-M", "CPG-C", "CPG-H"]
+
+
+def test_gates(grid_runs):
+    d = gates.gate_data(grid_runs, "icub", "sphere_small", window=10)
+    assert set(d["cpg"]) == {"H"} and set(d["seed"]) == {0, 1} and set(d["gate"]) == {"C", "M", "S"}
+    run = d[d["seed"] == 1]["run"].iloc[0]
+    raw = grid_runs.trials.loc[grid_runs.trials["run"] == run, "gate.M"].to_numpy()
+    assert np.allclose(d[(d["run"] == run) & (d["gate"] == "M")]["value"], moving_average(raw, 10))
+    fig = gates.plot_gates(d, "icub", 10)
+    assert len(fig.axes) == 4                        # a gate panel per seed + its reward below
+    for a, seed in zip(fig.axes[:2], (0, 1)):
+        assert a.get_title() == f"seed {seed}"
+        assert [ln.get_label() for ln in a.get_lines()] == ["gate C", "gate M", "gate S"]
+    assert fig.axes[0].get_ylabel() == "gate activation" and fig.axes[2].get_xlabel() == "trial"
+    assert gates.gate_data(grid_runs, "icub", "no_such_object").empty
+
+
+def test_out_vector_beside_table5(small):
+    r = analysis.load_runs(small, quiet=True)
+    d = rollouts.out_vector_data(r)
+    assert d.attrs["hand"] == "dlr" and d.attrs["cpg"] == "H"
+    paper = d[d["source"] == "paper"]
+    t5 = paper_values.table5()
+    assert np.allclose(paper[paper["object"] == "sphere_small"]["value"], t5["sphere_small"])
+    run = d[d["source"] == "run"]
+    assert set(run["object"]) == {"sphere_small", "sphere_medium", "sphere_large"}
+    for obj, g in run.groupby("object"):
+        v = g["value"].to_numpy()
+        assert 16 <= len(v) <= 20                                # one swing at ν ≈ 5.5 Hz
+        assert v[0] == pytest.approx(v.max()) and v.min() < 0.5 * v.max()
+        imin = int(np.argmin(v))
+        assert (g["phase"].iloc[:imin + 1] == "approach").all() and (g["phase"].iloc[imin + 1:] == "away").all()
+        ro = r.rollout(g["run"].iloc[0])["out.FE_I"].to_numpy()
+        start = next(i for i in range(100, 300 - len(v)) if np.allclose(ro[i:i + len(v)], v))
+        assert start >= 100
+    wide = rollouts.out_vector_wide(d)
+    assert {"paper.sphere_small", "run.sphere_small", "paper.phase", "run.phase"} <= set(wide.columns)
+    fig = rollouts.plot_out_vector(d)
+    assert len(fig.axes) == 2 and [len(a.get_lines()) for a in fig.axes] == [3, 3]
+    assert "Table 5" in fig.axes[0].get_title() and fig.axes[0].get_ylabel() == "out (normalised)"
+
+
+# --- draw_all, CLI ----------------------------------------------------------------------------
+
+def test_draw_all_writes_every_figure(small, tmp_path, capsys):
+    r = analysis.load_runs(small, quiet=True)
+    done = analysis.draw_all(r, tmp_path / "figs", window=5, gif=False)
+    names = set(done)
+    assert {"final_reward_table", "final_reward_dlr", "final_reward_icub", "reward_curves_dlr",
+            "reward_curves_icub", "contacts_dlr_sphere_small", "fingertips_dlr_sphere_large",
+            "joints_icub_cube_large", "gates_dlr_sphere_medium", "out_vector"} <= names
+    assert not any(n.startswith("gates_icub") for n in names)       # no H run for iCub
+    for n, v in done.items():
+        for f in v["files"]:
+            assert f.is_file() and f.stat().st_size > 0, f
+        if n.startswith(("reward_curves", "contacts", "fingertips", "joints", "gates")):
+            assert {f.suffix for f in v["files"]} == {".png", ".pdf"}
+            assert isinstance(v["data"], pd.DataFrame) and len(v["data"])
+    assert (tmp_path / "figs" / "final_reward.md").read_text().startswith("### iCub")
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_cli_several_paths_into_out(small, tmp_path):
+    out = tmp_path / "report"
+    p = subprocess.run([sys.executable, "-m", "analysis", str(small / "dlr"), str(small / "single"),
+                        "--out", str(out), "--no-gif", "--no-details", "--window", "5",
+                        "--band", "minmax", "--formats", "png"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert {f.name for f in out.iterdir()} == {
+        "final_reward.csv", "final_reward.md", "final_reward_dlr.png", "final_reward_icub.png",
+        "reward_curves_dlr.png", "reward_curves_icub.png", "out_vector.csv", "out_vector.png"}
+    assert not (small / "dlr" / "figures").exists()
+
+
+# --- animation --------------------------------------------------------------------------------
+
+def test_gif_with_a_stand_in_renderer(small, tmp_path, monkeypatch):
+    """The GIF code against the render_pose interface (a stand-in Simulation)."""
+    calls = []
+
+    class FakeSim:
+        def __init__(self, cfg):
+            assert cfg.hand.name == "icub"
+
+        def render_pose(self, q_all, object_angle, width, height):
+            calls.append((dict(q_all), object_angle))
+            img = np.zeros((height, width, 3), np.uint8)
+            img[..., 0] = int(255 * min(abs(object_angle), 1))
+            img[0, :len(calls)] = 255            # every frame distinct (PIL merges equal ones)
+            return img
+
+    mod = types.ModuleType("cpg_lab.sim.simulation")
+    mod.Simulation = FakeSim
+    monkeypatch.setitem(sys.modules, "cpg_lab.sim.simulation", mod)
+    r = analysis.load_runs(small / "single", quiet=True)
+    path = animate_rollout(r, r.runs["run"].iloc[0], tmp_path / "a.gif", stride=10, width=64, height=48)
+    from PIL import Image
+    with Image.open(path) as im:
+        assert im.n_frames == 30 and im.size == (64, 48)
+    assert set(calls[0][0]) == {"FE_I", "AA_I", "FE_T", "ROT_T"}
+    ro = r.rollout(r.runs["run"].iloc[0])
+    assert [c[1] for c in calls] == pytest.approx(ro["object_angle"].to_numpy()[::10].tolist())
+
+
+def test_gif_skipped_with_one_line(small, tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "cpg_lab.sim.simulation", None)     # import fails
+    r = analysis.load_runs(small / "single", quiet=True)
+    assert animate_rollout(r, r.runs["run"].iloc[0], tmp_path / "a.gif") is None
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 1 and out[0].startswith("analysis: GIF skipped: cannot import")
+    assert not (tmp_path / "a.gif").exists()
+    # and draw_all goes on without it
+    done = analysis.draw_all(r, tmp_path / "f", gif=True, details=False, quiet=True)
+    assert "animation" not in done and "reward_curves_icub" in done
+
+
+def test_gif_with_the_real_renderer(tmp_path):
+    sim = pytest.importorskip("cpg_lab.sim.simulation")
+    if not hasattr(getattr(sim, "Simulation", None), "render_pose"):
+        pytest.skip("cpg_lab.sim.simulation.Simulation has no render_pose yet")
+    try:
+        from hydra import compose, initialize_config_dir
+        from omegaconf import OmegaConf
+        from cpg_lab.config.schema import register_configs
+        register_configs()
+        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base=None):
+            cfg = compose(config_name="config", overrides=["hand=icub", "object=sphere_small"])
+    except Exception as e:  # the lead's config may still be in progress
+        pytest.skip(f"cannot compose conf/config.yaml: {type(e).__name__}: {e}")
+    run = syn.write_run(tmp_path / "run", n_trials=20)
+    OmegaConf.save(cfg, run / ".hydra" / "config.yaml", resolve=False)
+    r = analysis.load_runs(run, quiet=True)
+    rid = r.runs["run"].iloc[0]
+    assert len(rollout_frames(r.rollout(rid), 100)) == 3
+    path = animate_rollout(r, rid, tmp_path / "real.gif", stride=100, width=80, height=60)
+    assert path is not None and path.is_file()
+
+
+# --- the notebook -----------------------------------------------------------------------------
+
+def test_notebook_executes_headless(tmp_path, monkeypatch):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    nb_path = ROOT / "analysis" / "notebooks" / "paper_figures.ipynb"
+    nb = nbformat.read(nb_path, as_version=4)
+    assert "CPG_LAB_OUTPUTS" in nb.cells[1].source and "OUTPUTS =" in nb.cells[1].source
+    small = tmp_path / "outputs"
+    syn.write_sweep(small, hands=("dlr",), shapes=("sphere",), sizes=("small", "large"), cpgs=("C", "H"),
+                    seeds=(0, 1), n_trials=60)
+    monkeypatch.setenv("CPG_LAB_OUTPUTS", str(small))
+    monkeypatch.setenv("CPG_LAB_FIGURES", str(tmp_path / "nbfigs"))
+    monkeypatch.delenv("MPLBACKEND", raising=False)
+    nbclient.NotebookClient(nb, timeout=120, kernel_name="python3",
+                            resources={"metadata": {"path": str(nb_path.parent)}}).execute()
+    images = sum(1 for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
+                 if "image/png" in o.get("data", {}))
+    assert images == 7      # heat map, curves, contacts, fingertips, joints, gates, out vector
+    assert (tmp_path / "nbfigs" / "final_reward.csv").is_file()
+    assert (tmp_path / "nbfigs" / "reward_curves_dlr.pdf").is_file()
+    text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
+    assert str(small) in text
