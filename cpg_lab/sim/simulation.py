@@ -135,35 +135,45 @@ class Simulation:
     # -- one trial ----------------------------------------------------------------------------
     def run_trial(self, q_des: np.ndarray, record_joints: bool = False) -> TrialRecord:
         """Reset, then track `q_des` (steps × 4, rad, slot order) with the PD law at every sub-step.
-        With record_joints, `extra['joints']` holds every movable joint's angle per step (name → array)."""
+        Row k of the record is the state after control step k. With record_joints, `extra['joints']`
+        holds every movable joint's angle per step (name → array).
+
+        The loop is plain Python over lists with the client's functions bound once: at four DOFs and
+        a few µs of physics per sub-step, numpy's per-call cost and BulletClient's per-attribute
+        partials would be most of the time (benchmarks/bench_physics.py)."""
         q_des = np.asarray(q_des, dtype=float)
         if q_des.shape != (self.steps, len(DOF_SLOTS)):
             raise ValueError(f"q_des has shape {q_des.shape}; expected ({self.steps}, {len(DOF_SLOTS)})")
         if not np.all(np.isfinite(q_des)):
             raise ValueError("q_des holds NaN or inf: check the CPG parameters")
         self.reset()
-        c, hand, body = self.client, self.hand, self.hand.body
-        steps, n = self.steps, len(DOF_SLOTS)
-        rec = TrialRecord(q_des=q_des.copy(), q=np.empty((steps, n)), torque=np.empty((steps, n)),
-                          tip_index=np.empty((steps, 3)), tip_thumb=np.empty((steps, 3)),
-                          contact=np.empty(steps, np.int8), force_index=np.empty(steps),
-                          force_thumb=np.empty(steps), object_angle=np.empty(steps))
+        c, hand, body, obj = self.client, self.hand, self.hand.body, self.object.body
         movable, dof_joints, dof_idx = hand.movable, hand.dof_joints, self._dof_in_movable
         zeros, kp, kd = self._zeros, self.kp.tolist(), self.kd.tolist()
         no_gravity = [0.0] * len(dof_idx)
-        comp = self.gravity_compensation
-        # Bound once: BulletClient builds a new partial on every attribute access.
+        comp, substeps = self.gravity_compensation, self.substeps
+        q_lo = (hand.q_min - self.max_excursion).tolist()
+        q_hi = (hand.q_max + self.max_excursion).tolist()
+        v_max, finger_of_link, tip_links = self.max_velocity, hand.finger_of_link, hand.tip_links
         get_states, inverse_dynamics = c.getJointStates, c.calculateInverseDynamics
         set_torques, step_physics, torque_mode = c.setJointMotorControlArray, c.stepSimulation, c.TORQUE_CONTROL
-        angle0 = self.object.angle()
-        joints: list[list[float]] = []
+        get_joint, get_links, get_contacts = c.getJointState, c.getLinkStates, c.getContactPoints
+        angle0 = get_joint(obj, 0)[0]
+        qs, torques, angles, tips, forces, joints = [], [], [], [], [], []
+        # Only the four DOFs are read; for g(q) the held joints sit at their start angles and the
+        # coupled ones at ratio × their driver (both hold to a fraction of a degree, tests/test_physics.py).
+        q_all = [hand.start[j] for j in movable]
+        couplings = [(self._movable_pos[s], self._movable_pos[m], r) for s, m, r in hand.couplings]
+        states = get_states(body, dof_joints)
         for step, target in enumerate(q_des.tolist()):
-            for _ in range(self.substeps):
-                states = get_states(body, movable)
-                q_all = [s[0] for s in states]
-                q = [q_all[k] for k in dof_idx]
-                qd = [states[k][1] for k in dof_idx]
+            for _ in range(substeps):
+                q = [s[0] for s in states]
+                qd = [s[1] for s in states]
                 if comp:
+                    for k, x in zip(dof_idx, q):
+                        q_all[k] = x
+                    for slave, master, ratio in couplings:
+                        q_all[slave] = ratio * q_all[master]
                     g_all = inverse_dynamics(body, q_all, zeros, zeros)
                     g = [g_all[k] for k in dof_idx]
                 else:
@@ -171,41 +181,46 @@ class Simulation:
                 tau = pd_torque(q, qd, target, kp, kd, g)
                 set_torques(body, dof_joints, torque_mode, forces=tau)
                 step_physics()
-            self._sense(step, rec, tau)
+                states = get_states(body, dof_joints)
+            # Sensing, once per control step, on the state after it.
+            q = [s[0] for s in states]
+            angle = get_joint(obj, 0)[0]
+            for x, lo, hi, s in zip(q, q_lo, q_hi, states):
+                if not (lo <= x <= hi and abs(s[1]) <= v_max) or not math.isfinite(angle):
+                    self._diverged(step, q, [s[1] for s in states])
+            qs.append(q)
+            torques.append(tau)
+            angles.append(angle)
+            link_states = get_links(body, tip_links)
+            tips.append(link_states[0][4] + link_states[1][4])
+            f_index = f_thumb = 0.0
+            for point in get_contacts(bodyA=obj, bodyB=body):
+                finger = finger_of_link.get(point[4])
+                if finger == "index":
+                    f_index += point[9]
+                elif finger == "thumb":
+                    f_thumb += point[9]
+            forces.append((f_index, f_thumb))
             if record_joints:
                 joints.append([s[0] for s in get_states(body, movable)])
-        rec.object_angle -= angle0
+        tips_arr = np.asarray(tips).reshape(-1, 2, 3) - self.object.position
+        force_arr = np.asarray(forces)
+        rec = TrialRecord(q_des=q_des.copy(), q=np.asarray(qs), torque=np.asarray(torques),
+                          tip_index=tips_arr[:, 0], tip_thumb=tips_arr[:, 1],
+                          contact=((force_arr[:, 0] > 0) + 2 * (force_arr[:, 1] > 0)).astype(np.int8),
+                          force_index=force_arr[:, 0], force_thumb=force_arr[:, 1],
+                          object_angle=np.asarray(angles) - angle0)
         if record_joints:
             names = {j: n for n, j in hand.joint_index.items()}
             rec.extra["joints"] = {names[j]: np.array(joints)[:, k] for k, j in enumerate(movable)}
         return rec
 
-    def _sense(self, step: int, rec: TrialRecord, tau: np.ndarray) -> None:
-        c, hand = self.client, self.hand
-        states = c.getJointStates(hand.body, hand.dof_joints)
-        q = [s[0] for s in states]
-        qd = [s[1] for s in states]
-        angle = self.object.angle()
-        excursion = max(max(hand.q_min - q), max(q - hand.q_max))
-        if not (np.all(np.isfinite(q)) and math.isfinite(angle)) or max(map(abs, qd)) > self.max_velocity \
-                or excursion > self.max_excursion:
-            raise PhysicsDiverged(
-                f"physics diverged at step {step} (NaN, |q̇| > controller.max_joint_velocity={self.max_velocity} "
-                f"rad/s, or a DOF {math.degrees(excursion):.0f}° past its range): lower the physics step (raise "
-                f"hand.substeps={self.substeps}) or raise controller.armature_factor")
-        rec.q[step] = q
-        rec.torque[step] = tau
-        rec.object_angle[step] = angle
-        tips = c.getLinkStates(hand.body, hand.tip_links)
-        rec.tip_index[step] = np.asarray(tips[0][4]) - self.object.position
-        rec.tip_thumb[step] = np.asarray(tips[1][4]) - self.object.position
-        force = {"index": 0.0, "thumb": 0.0}
-        for point in c.getContactPoints(bodyA=self.object.body, bodyB=hand.body):
-            finger = hand.finger_of_link.get(point[4])
-            if finger is not None:
-                force[finger] += point[9]
-        rec.force_index[step], rec.force_thumb[step] = force["index"], force["thumb"]
-        rec.contact[step] = (force["index"] > 0) + 2 * (force["thumb"] > 0)
+    def _diverged(self, step: int, q: list[float], qd: list[float]) -> None:
+        excursion = max(max(self.hand.q_min - q), max(q - self.hand.q_max))
+        raise PhysicsDiverged(
+            f"physics diverged at step {step} (NaN, |q̇| {max(map(abs, qd)):.0f} > controller.max_joint_velocity="
+            f"{self.max_velocity} rad/s, or a DOF {math.degrees(excursion):.0f}° past its range): lower the physics "
+            f"step (raise hand.substeps={self.substeps}) or raise controller.armature_factor")
 
     def reward(self, rec: TrialRecord) -> float:
         """Net rotation, |·| unless task.direction names a sense, × task.reward_scale (SPEC §2)."""
