@@ -67,7 +67,8 @@ def animate_rollout(runs: Runs, run: str, out_path, trial: int | None = None, st
     if ro is None:
         return skip(f"run {run} has no rollout")
     try:
-        sim = Simulation(runs.config(run))
+        from cpg_lab.config.schema import with_defaults
+        sim = Simulation(with_defaults(runs.config(run)))
         frames = [sim.render_pose(q, a, width, height) for q, a in rollout_frames(ro, stride)]
         close = getattr(sim, "close", None)
         if callable(close):

@@ -11,7 +11,7 @@ job:
     override_dirname:
       kv_sep: "="
       item_sep: ","
-      exclude_keys: [experiment, overwrite, progress, log_every, hydra.launcher.n_jobs, paths.output_dir]
+      exclude_keys: [experiment, experiment_name, overwrite, progress, log_every, hydra.launcher.n_jobs, paths.output_dir]
 job_logging:
   handlers:
     file:

@@ -123,3 +123,9 @@ def register_configs() -> None:
     if not OmegaConf.has_resolver("run_id"):
         OmegaConf.register_new_resolver("run_id", run_id)
         OmegaConf.register_new_resolver("cwd", os.getcwd)
+
+
+def with_defaults(cfg) -> Any:
+    """A saved run config (`.hydra/config.yaml`) on today's schema: keys added since take their
+    defaults, so an older run can still be rebuilt (e.g. to render it)."""
+    return OmegaConf.merge(OmegaConf.structured(RunConfig), cfg)

@@ -1,0 +1,61 @@
+"""The run loop's overhead per trial (Hydra composition, logging, trial rows, checkpoints, rollouts,
+parquet) next to the physics, and the wall time of `+experiment=smoke`.
+
+    python benchmarks/bench_run_loop.py [--trials N]
+"""
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+from conftest import compose_config  # noqa: E402
+from cpg_lab.app.experiment import Experiment, run_experiment  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--trials", type=int, default=200)
+    n = ap.parse_args().trials
+    overrides = [f"trials={n}", "checkpoint_every=50", "progress=none", "hand=dlr"]
+    cfg = compose_config(overrides)
+
+    exp = Experiment(cfg)  # the bare loop: propose, integrate, simulate, learn; nothing else
+    t0 = time.perf_counter()
+    physics = 0.0
+    for _ in range(n):
+        y = exp.learner.ask(exp.x)
+        out = exp.network.trajectory(y, steps=exp.steps, dt=exp.dt)
+        t1 = time.perf_counter()
+        rec = exp.sim.run_trial(exp.sim.hand.out_to_q_des(out))
+        physics += time.perf_counter() - t1
+        exp.learner.tell(exp.sim.reward(rec))
+    bare = time.perf_counter() - t0
+    exp.sim.close()
+
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        run_experiment(compose_config(overrides), Path(tmp) / "run")
+        full = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, str(ROOT / "run.py"), "+experiment=smoke", "-m"], cwd=tmp, check=True,
+                       capture_output=True)
+        smoke = time.perf_counter() - t0
+
+    per = lambda s: s / n * 1e3
+    print(f"DLR, small sphere, CPG-H, {n} trials (2 noise-free rollouts, checkpoint every 50):")
+    print(f"  physics (run_trial)          {per(physics):7.2f} ms/trial")
+    print(f"  bare loop (+ learner, CPG)   {per(bare):7.2f} ms/trial")
+    print(f"  run_experiment (all outputs) {per(full):7.2f} ms/trial")
+    extra = full - bare - 2 * physics / n  # the two rollouts are extra physics, not overhead
+    print(f"  run-loop overhead            {per(extra):7.2f} ms/trial = {extra / physics:.1%} of the physics")
+    print(f"+experiment=smoke -m (4 runs, subprocess, Hydra start-up included): {smoke:.1f} s wall")
+
+
+if __name__ == "__main__":
+    main()

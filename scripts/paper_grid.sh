@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The paper's grid (Tables 3 and 4): both hands × 9 objects × 4 CPGs × seeds 0–2, 5000 trials each,
+# on all cores (joblib). Resumable: run it again and it skips finished runs and continues interrupted
+# ones from their checkpoints. Seed by seed, so that a partial grid already covers every cell.
+#   scripts/paper_grid.sh            # JOBS=2 by default; PYTHON=.venv/bin/python to choose the interpreter
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PYTHON:-python}
+for seed in ${SEEDS:-0 1 2}; do
+  for hand in dlr icub; do
+    "$PY" run.py +experiment=paper_$hand -m seed=$seed hydra/launcher=joblib hydra.launcher.n_jobs=${JOBS:-2}
+  done
+done
