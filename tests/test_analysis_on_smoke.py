@@ -1,0 +1,98 @@
+"""The analysis on real outputs: a smoke sweep made by run.py, plus an interrupted run (issue 5)."""
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+from PIL import Image
+
+import analysis
+from conftest import ROOT
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    cwd = tmp_path_factory.mktemp("smoke")
+    res = subprocess.run([sys.executable, str(ROOT / "run.py"), "+experiment=smoke", "-m", "seed=0,1"],
+                         cwd=cwd, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    sweep = cwd / "outputs" / "multirun" / "smoke"
+    # An interrupted run: a copy of a finished one without its result.json (as a kill leaves it).
+    done = sweep / "cpg=H,object=cube_large,seed=1"
+    shutil.copytree(done, sweep / "cpg=H,object=cube_large,seed=2")
+    cfg = (sweep / "cpg=H,object=cube_large,seed=2" / ".hydra" / "config.yaml")
+    cfg.write_text(cfg.read_text().replace("seed: 1", "seed: 2"))
+    (sweep / "cpg=H,object=cube_large,seed=2" / "result.json").unlink()
+    return sweep
+
+
+def test_loads_every_run_and_flags_the_interrupted_one(smoke):
+    runs = analysis.load_runs(smoke, quiet=True)
+    assert len(runs.runs) == 9
+    assert set(runs.runs["cpg"]) == {"S", "H"} and set(runs.runs["object"]) == {"sphere_small", "cube_large"}
+    unfinished = runs.runs[~runs.runs["finished"]]
+    assert list(unfinished["seed"]) == [2] and list(unfinished["object"]) == ["cube_large"]
+    assert len(runs.trials) == 9 * 6 and set(runs.trials.groupby("run").size()) == {6}
+
+
+def test_final_rewards_match_the_runs_and_skip_the_interrupted_one(smoke):
+    runs = analysis.load_runs(smoke, quiet=True)
+    table = analysis.final_reward_table(runs)
+    assert set(table["hand"]) == {"icub"} and len(table) == 4
+    for (obj, cpg), cell in table.set_index(["object", "cpg"]).iterrows():
+        finals = [json.loads((smoke / f"cpg={cpg},object={obj},seed={s}" / "result.json").read_text())["final_reward"]
+                  for s in (0, 1)]
+        assert cell["mean"] == pytest.approx(np.mean(finals)) and cell["n"] == 2
+        assert cell["std"] == pytest.approx(np.std(finals, ddof=1))
+        assert np.isfinite(cell["paper"])
+    for obj, g in table.groupby("object"):
+        assert g["best"].sum() == 1
+
+
+def test_draws_every_figure_from_real_outputs(smoke, tmp_path):
+    runs = analysis.load_runs(smoke, quiet=True)
+    done = analysis.draw_all(runs, tmp_path, window=2, quiet=True)
+    for name in ("reward_curves_icub", "final_reward_icub", "contacts_icub_sphere_small",
+                 "fingertips_icub_cube_large", "joints_icub_sphere_small", "gates_icub_sphere_small"):
+        assert name in done, sorted(done)
+        assert all(f.is_file() and f.stat().st_size > 0 for f in done[name]["files"])
+    curves = done["reward_curves_icub"]["data"]
+    assert set(curves["cpg"]) == {"S", "H"} and set(curves["object"]) == {"sphere_small", "cube_large"}
+    joints = done["joints_icub_sphere_small"]["data"]
+    rollout = pd.read_parquet(smoke / "cpg=H,object=sphere_small,seed=0" / "rollouts" / "trial_000005.parquet")
+    assert len(rollout) == 60 and {"q_des.FE_I", "q.FE_I"} <= set(rollout.columns) and len(joints)
+    gates = done["gates_icub_sphere_small"]["data"]
+    assert set(gates["seed"]) == {0, 1}
+    gif = [f for v in done.values() for f in v["files"] if f.suffix == ".gif"]
+    assert len(gif) == 1
+    with Image.open(gif[0]) as im:
+        assert im.n_frames >= 10 and im.size == (320, 240)
+        frames = [np.asarray(im.convert("RGB")) for _ in range(1) if not im.seek(0)]
+        assert frames[0].std() > 5  # a picture, not a blank frame
+
+
+def test_cli_reports_the_interrupted_run(smoke, tmp_path):
+    res = subprocess.run([sys.executable, "-m", "analysis", str(smoke), "--out", str(tmp_path), "--no-gif"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert "unfinished" in res.stdout and "seed=2" in res.stdout
+    assert (tmp_path / "final_reward.md").is_file() and (tmp_path / "final_reward.csv").is_file()
+
+
+def test_notebook_executes_on_real_outputs(smoke, tmp_path, monkeypatch):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    path = ROOT / "analysis" / "notebooks" / "paper_figures.ipynb"
+    nb = nbformat.read(path, as_version=4)
+    monkeypatch.setenv("CPG_LAB_OUTPUTS", str(smoke))
+    monkeypatch.setenv("CPG_LAB_FIGURES", str(tmp_path))
+    nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+                            resources={"metadata": {"path": str(path.parent)}}).execute()
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.get("output_type") == "error"]
+    assert not errors
+    assert (tmp_path / "final_reward.csv").is_file() and (tmp_path / "reward_curves_icub.png").is_file()
