@@ -63,11 +63,30 @@ def main() -> None:
     parser.add_argument("--cpgs", nargs="*", default=["S", "M", "C", "H"])
     args = parser.parse_args()
     print(f"numerical core, µs per trial (mean of {args.trials} trials, 300 steps, no physics)")
-    print(f"{'cpg':<5}{'outputs':>8}{'ask':>9}{'trajectory':>12}{'tell':>9}{'total':>9}")
+    physics = {hand: physics_ms_per_trial(hand) for hand in ("icub", "dlr")}
+    print(f"a trial's physics: iCub {physics['icub']:.1f} ms, DLR {physics['dlr']:.1f} ms (Simulation.run_trial)")
+    print(f"{'cpg':<5}{'outputs':>8}{'ask':>9}{'trajectory':>12}{'tell':>9}{'total':>9}"
+          f"{'/ iCub':>9}{'/ DLR':>8}")
     for name in args.cpgs:
         r = time_core(name, args.trials)
         print(f"{name:<5}{r['n_outputs']:>8d}{r['ask']:>9.1f}{r['trajectory']:>12.1f}"
-              f"{r['tell']:>9.1f}{r['total']:>9.1f}")
+              f"{r['tell']:>9.1f}{r['total']:>9.1f}{r['total'] / 1e3 / physics['icub']:>9.2%}"
+              f"{r['total'] / 1e3 / physics['dlr']:>8.2%}")
+
+
+def physics_ms_per_trial(hand: str, trials: int = 10) -> float:
+    """ms of Simulation.run_trial on a CPG-like trajectory (the denominator of the core's share)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from bench_physics import trajectories
+    from conftest import compose_config
+    from cpg_lab.sim.simulation import Simulation
+    sim = Simulation(compose_config([f"hand={hand}"]))
+    q_des = [sim.hand.out_to_q_des(o) for o in trajectories(trials, sim.steps)]
+    t0 = time.perf_counter()
+    for q in q_des:
+        sim.run_trial(q)
+    sim.close()
+    return (time.perf_counter() - t0) / trials * 1e3
 
 
 if __name__ == "__main__":
