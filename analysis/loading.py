@@ -27,6 +27,8 @@ SIZE_M = {"small": 0.028, "medium": 0.032, "large": 0.036}   # radius or cube ed
 KEYS = ("hand", "object", "shape", "size", "cpg", "learner", "seed")
 FINAL_FRACTION = 0.05       # SPEC §2: final reward = mean over the last 5% of trials
 _ROLLOUT_RE = re.compile(r"trial_(\d+)\.parquet$")
+HAND_SCALE_DEFAULT = 1.0    # cpg_lab/config/schema.py HandConfig.scale
+OPPOSITION_DEFAULT = "active"   # cpg_lab/config/schema.py ThumbConfig.opposition
 
 
 class NoRunsError(RuntimeError):
@@ -41,6 +43,13 @@ def _select(cfg, key, default=None):
     if isinstance(v, (DictConfig, ListConfig)):
         return OmegaConf.to_container(v, resolve=False)
     return v
+
+
+def _as_float(v, default: float) -> float:
+    try:
+        return float(v) if v is not None else float(default)
+    except (TypeError, ValueError):
+        return float("nan")
 
 
 def size_label(size) -> str:
@@ -265,6 +274,10 @@ def _read_run(d: Path):
         "learner": str(_select(cfg, "learner.name", "unknown")),
         "seed": _select(cfg, "seed", None),
         "thumb_opposition": _select(cfg, "hand.thumb.opposition", None),
+        # the factorial's factors, from the config (overridden or not); the schema's defaults
+        # (cpg_lab/config/schema.py: scale 1.0, opposition "active") where a config lacks them
+        "hand_scale": _as_float(_select(cfg, "hand.scale", None), HAND_SCALE_DEFAULT),
+        "opposition": str(_select(cfg, "hand.thumb.opposition", None) or OPPOSITION_DEFAULT),
         "trials_planned": _select(cfg, "trials", None),
     }
     ov_path = d / ".hydra" / "overrides.yaml"

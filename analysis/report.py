@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from . import tables
+from . import factorial, tables
 from .animation import animate_rollout
 from .figures import gates as fg
 from .figures import rewards as fr
@@ -46,6 +46,8 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
 
     table = tables.final_reward_table(runs)
     put("final_reward_table", tables.write_tables(table, out_dir), table)
+    for name, files, data in factorial.draw_factorial(runs, out_dir, formats):  # size × opposition
+        put(name, files, data)
     for hand in runs.hands:
         if (table["hand"] == hand).any():
             fig = tables.plot_final_reward_heatmap(table, hand)

@@ -129,8 +129,12 @@ def make_rollout(hand, shape, size, rng, steps=300, dt=0.01, nu=5.5) -> pd.DataF
 
 def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=0, n_trials=200,
               rollout_trials=None, finished=True, size_as="metres", learner="actor_critic",
-              extra_overrides=(), rng=None) -> Path:
-    """Write one run folder; returns its path."""
+              extra_overrides=(), rng=None, hand_cfg=None) -> Path:
+    """Write one run folder; returns its path.
+
+    ``hand_cfg``: optional dict merged into the saved ``hand`` config, e.g.
+    ``{"scale": 1.62, "thumb": {"opposition": "fixed"}}`` (without it the config is as before).
+    """
     run_dir = Path(run_dir)
     (run_dir / ".hydra").mkdir(parents=True, exist_ok=True)
     rng = rng if rng is not None else np.random.default_rng(_stable(hand, shape, size, cpg, seed, 'run'))
@@ -145,7 +149,10 @@ def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=
         "seed": seed,
         "trials": n_trials,
     }
-    OmegaConf.save(OmegaConf.create(cfg), run_dir / ".hydra" / "config.yaml")
+    cfg = OmegaConf.create(cfg)
+    if hand_cfg:
+        cfg.hand = OmegaConf.merge(cfg.hand, hand_cfg)
+    OmegaConf.save(cfg, run_dir / ".hydra" / "config.yaml")
     overrides = [f"hand={hand}", f"object={name}", f"cpg={cpg}", f"seed={seed}", f"trials={n_trials}",
                  *extra_overrides]
     OmegaConf.save(OmegaConf.create(overrides), run_dir / ".hydra" / "overrides.yaml")

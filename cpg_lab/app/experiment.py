@@ -32,6 +32,8 @@ def identity(cfg: DictConfig) -> str:
     for key in PRESENTATION_KEYS:
         plain.pop(key, None)
     plain.pop("hydra", None)
+    if not plain.get("curriculum", {}).get("objects"):
+        plain.pop("curriculum", None)  # one object: the curriculum decides nothing
     return OmegaConf.to_yaml(OmegaConf.create(plain), sort_keys=True)
 
 
@@ -52,52 +54,98 @@ def validate_run(cfg: DictConfig) -> None:
 
 
 class Experiment:
-    """The pieces of one run, composed: simulation, CPG network, learner, the object's input code."""
+    """The pieces of one run, composed: a simulation and an input code per object, the CPG network,
+    the learner. A run trains on one object (cfg.object) unless `curriculum.objects` names several:
+    then each trial draws its object uniformly from those not held out (issue 7, part 3)."""
 
     def __init__(self, cfg: DictConfig):
         validate_run(cfg)
-        validate_object(cfg.object)
         self.cfg = cfg
+        objects = dict(cfg.curriculum.objects) or {str(cfg.object.name): cfg.object}
+        held_out = cfg.curriculum.held_out
+        if held_out is not None and held_out not in objects:
+            raise ConfigError(f"curriculum.held_out={held_out!r} is not in curriculum.objects "
+                              f"({', '.join(objects)})")
+        self.train = [name for name in objects if name != held_out]
+        if not self.train:
+            raise ConfigError("curriculum: every object is held out; train on at least one")
+        for obj in objects.values():
+            validate_object(obj)
         try:
             self.network = CPGNetwork.from_config(cfg.cpg, DOF_SLOTS)
-            self.x = input_code(float(cfg.object.size), str(cfg.object.shape), float(cfg.task.max_size))
-            self.learner = build_learner(cfg.learner, self.network.n_outputs, len(self.x), int(cfg.trials),
-                                         int(cfg.seed))
+            self.codes = {name: input_code(float(o.size), str(o.shape), float(cfg.task.max_size))
+                          for name, o in objects.items()}
+            self.learner = build_learner(cfg.learner, self.network.n_outputs, len(self.codes[self.train[0]]),
+                                         int(cfg.trials), int(cfg.seed))
         except ValueError as err:
             raise ConfigError(str(err)) from None
-        self.sim = Simulation(cfg)
+        self.sims = {name: Simulation(self._with_object(o)) for name, o in objects.items()}
+        self.curriculum = len(objects) > 1
+        # Draws the training object per trial; never used (so no numbers change) with one object.
+        self.rng = np.random.default_rng([int(cfg.seed), 0xB1EC7])
         self.steps = int(cfg.task.steps)
         self.dt = float(cfg.controller.control_dt)
 
-    def act(self, y: np.ndarray):
+    def _with_object(self, obj) -> DictConfig:
+        if obj is self.cfg.object:
+            return self.cfg
+        one = self.cfg.copy()
+        one.object = obj
+        return one
+
+    def act(self, name: str, y: np.ndarray):
         out = self.network.trajectory(y, steps=self.steps, dt=self.dt)
-        record = self.sim.run_trial(self.sim.hand.out_to_q_des(out))
-        return out, record
+        sim = self.sims[name]
+        return out, sim.run_trial(sim.hand.out_to_q_des(out))
 
     def trial(self, trial: int) -> dict:
         """One learning trial; returns its row of trials.parquet."""
+        name = self.train[int(self.rng.integers(len(self.train)))] if len(self.train) > 1 else self.train[0]
         noise = self.learner.noise_amplitude
-        y = self.learner.ask(self.x)
-        _, record = self.act(y)
-        reward = self.sim.reward(record)
+        y = self.learner.ask(self.codes[name])
+        _, record = self.act(name, y)
+        reward = self.sims[name].reward(record)
         if not math.isfinite(reward):
             raise ConfigError(f"trial {trial}: the physics returned a non-finite reward ({reward})")
         info = self.learner.tell(reward)
-        row = {"trial": trial, "reward": reward, "rotation": record.rotation,
+        row = {"trial": trial, "object": name, "reward": reward, "rotation": record.rotation,
                "td": info.get("td", math.nan), "evaluation": info.get("evaluation", math.nan), "noise": noise}
         row.update(self.network.decode(y))
         row.update(record.contact_fractions())
         row["reward_eval"] = math.nan
         return row
 
-    def rollout(self) -> tuple[float, dict]:
-        """A noise-free evaluation: the greedy proposal, every per-step record."""
-        y = self.learner.greedy(self.x)
-        out, record = self.act(y)
+    def rollout(self, name: str) -> tuple[float, dict]:
+        """A noise-free evaluation on one object: the greedy proposal, every per-step record."""
+        y = self.learner.greedy(self.codes[name])
+        out, record = self.act(name, y)
         cols = {"step": np.arange(self.steps), "t": np.arange(1, self.steps + 1) * self.dt}
         cols.update({f"out.{s}": out[:, i] for i, s in enumerate(DOF_SLOTS)})
         cols.update(record.columns())
-        return self.sim.reward(record), cols
+        return self.sims[name].reward(record), cols
+
+    def evaluate(self, trial: int, row: dict, folder: RunFolder | None) -> dict[str, float]:
+        """Noise-free rewards on every object (rollouts written if folder is given) into the row."""
+        rewards = {}
+        for name in self.sims:
+            rewards[name], cols = self.rollout(name)
+            if folder is not None:
+                folder.write_rollout(trial, cols, name if self.curriculum else None)
+        if self.curriculum:
+            row.update({f"reward_eval.{n}": r for n, r in rewards.items()})
+        row["reward_eval"] = float(np.mean([rewards[n] for n in self.train]))
+        return rewards
+
+    def state_dict(self) -> dict:
+        return {"learner": self.learner.state_dict(), "rng": self.rng.bit_generator.state}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.learner.load_state_dict(state["learner"])
+        self.rng.bit_generator.state = state["rng"]
+
+    def close(self) -> None:
+        for sim in self.sims.values():
+            sim.close()
 
 
 def _progress(cfg: DictConfig, start: int, total: int):
@@ -131,7 +179,8 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
         if state["config"] != me:
             raise ConfigError(f"checkpoint in {run_dir} was made with another config: delete it, or run "
                               "with overwrite=true, to start this one afresh")
-        exp.learner.load_state_dict(state["learner"])
+        exp.load_state_dict(state["experiment"] if "experiment" in state else {"learner": state["learner"],
+                            "rng": exp.rng.bit_generator.state})  # checkpoints from before curricula
         rows, start, evals = state["rows"], state["next_trial"], state["evals"]
         log.info("resuming %s at trial %d of %d", run_dir, start, trials)
     started_at = time.time()
@@ -140,11 +189,8 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
     wall_before = state["wall_time_s"] if state else 0.0
     for trial in range(start, trials):
         rows.append(exp.trial(trial))
-        if trial in rollout_at or (cfg.eval_every and (trial + 1) % cfg.eval_every == 0):
-            reward_eval, cols = exp.rollout()
-            rows[-1]["reward_eval"] = evals[trial] = reward_eval
-            if trial in rollout_at:
-                folder.write_rollout(trial, cols)
+        if trial in rollout_at or trial == trials - 1 or (cfg.eval_every and (trial + 1) % cfg.eval_every == 0):
+            evals[trial] = exp.evaluate(trial, rows[-1], folder if trial in rollout_at else None)
         done = trial + 1
         recent = float(np.mean([r["reward"] for r in rows[-50:]]))
         if bar is not None:
@@ -155,7 +201,7 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
             log.info("trial %d/%d  recent reward %.3f  ETA %.0f s", done, trials, recent, rate * (trials - done))
         if done % cfg.checkpoint_every == 0 or done == trials:
             folder.write_trials(rows)
-            folder.save_checkpoint({"next_trial": done, "learner": exp.learner.state_dict(), "rows": rows,
+            folder.save_checkpoint({"next_trial": done, "experiment": exp.state_dict(), "rows": rows,
                                     "evals": evals, "config": me,
                                     "wall_time_s": wall_before + time.perf_counter() - t0})
     if bar is not None:
@@ -163,7 +209,9 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
     n_final = max(1, int(round(cfg.final_fraction * trials)))
     result = {
         "final_reward": float(np.mean([r["reward"] for r in rows[-n_final:]])),
-        "final_reward_eval": evals.get(trials - 1, math.nan),
+        "final_reward_eval": rows[-1]["reward_eval"],
+        "final_reward_eval_by_object": evals[trials - 1],
+        "trained_on": exp.train, "held_out": cfg.curriculum.held_out,
         "final_trials": n_final,
         "trials": trials,
         "hand": cfg.hand.name, "object": cfg.object.name, "cpg": cfg.cpg.name, "learner": cfg.learner.name,
@@ -175,5 +223,5 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
     folder.write_result(result)
     log.info("finished %s: final reward %.3f (mean of the last %d trials), noise-free %.3f",
              run_dir, result["final_reward"], n_final, result["final_reward_eval"])
-    exp.sim.close()
+    exp.close()
     return result

@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import os
 import pickle
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -67,8 +68,10 @@ class RunFolder:
     def write_trials(self, rows: list[dict]) -> None:
         write_parquet(self.path / TRIALS, pd.DataFrame(rows))
 
-    def write_rollout(self, trial: int, columns: dict) -> Path:
-        path = self.path / ROLLOUTS / f"trial_{trial:06d}.parquet"
+    def write_rollout(self, trial: int, columns: dict, object_name: str | None = None) -> Path:
+        """rollouts/trial_N.parquet; with several objects, rollouts/<object>/trial_N.parquet."""
+        folder = self.path / ROLLOUTS if object_name is None else self.path / ROLLOUTS / object_name
+        path = folder / f"trial_{trial:06d}.parquet"
         write_parquet(path, pd.DataFrame(columns))
         return path
 
@@ -81,7 +84,8 @@ class RunFolder:
             return None
         try:
             state = pickle.loads(path.read_bytes())
-            if not isinstance(state, dict) or not {"next_trial", "learner", "rows", "config"} <= set(state):
+            if not isinstance(state, dict) or not {"next_trial", "rows", "config"} <= set(state) \
+                    or not {"experiment", "learner"} & set(state):
                 raise ValueError("missing keys")
         except Exception as err:  # any unpickling failure means the same thing to the user
             raise ConfigError(f"checkpoint {path} is corrupt ({type(err).__name__}): delete it to restart "
@@ -92,7 +96,4 @@ class RunFolder:
         """Remove a previous run's results (overwrite=true), keeping Hydra's files."""
         for name in (RESULT, CHECKPOINT, TRIALS):
             (self.path / name).unlink(missing_ok=True)
-        rollouts = self.path / ROLLOUTS
-        if rollouts.is_dir():
-            for f in rollouts.iterdir():
-                f.unlink()
+        shutil.rmtree(self.path / ROLLOUTS, ignore_errors=True)

@@ -90,12 +90,20 @@ class TaskConfig:
 
 
 @dataclass
+class CurriculumConfig:
+    """Learning across objects: one network trained on several (issue 7, part 3). Empty: cfg.object only."""
+    objects: dict[str, ObjectConfig] = field(default_factory=dict)  # name → object; trials draw uniformly
+    held_out: Optional[str] = None  # one of `objects`, never trained on, evaluated with the rest
+
+
+@dataclass
 class RunConfig:
     """The top-level keys of conf/config.yaml."""
     hand: HandConfig = field(default_factory=HandConfig)
     object: ObjectConfig = field(default_factory=ObjectConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
     cpg: Any = MISSING
     learner: Any = MISSING
     paths: Any = MISSING

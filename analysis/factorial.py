@@ -1,0 +1,449 @@
+"""Size × thumb-opposition factorial (issue 7): the paper's two hands differ in size *and* in
+thumb opposition at once; a 2 × 2 factorial on one hand (``hand.scale`` × ``hand.thumb.opposition``,
+conf/experiment/opposition_vs_size.yaml) separates the two.
+
+    t = factorial_table(runs)        # tidy: cells (n, mean, std, 95% CI) + effects (95% CI)
+    fig = plot_interaction(t)        # interaction plot: x = size, a line per opposition level
+
+Statistics (docs/analysis.md, "Size × opposition factorial"):
+
+- A run's value is its **final reward** (mean reward over the last 5% of its trials, computed by
+  the loader, ``runs.runs.final_reward`` — the same number the final-reward tables use); only
+  finished runs enter (unfinished ones are counted in ``n_unfinished``).
+- A **block** is hand × object × CPG. Per block and factor cell: n, mean, sample std (ddof 1),
+  standard error s/√n and a Student-t 95% CI of the mean (df n − 1).
+- **Effects** per block (2 × 2 only; level 0 / level 1 of each factor, see ``factor_levels``):
+  main effect of A = mean over B of (A1 − A0), main effect of B likewise, interaction
+  = (A1B1 − A1B0) − (A0B1 − A0B0). Each is a linear contrast Σ cᵢ·meanᵢ of independent cell means,
+  se = √(Σ cᵢ² sᵢ²/nᵢ); the 95% CI is **Welch**: t quantile at the Welch–Satterthwaite df
+  (Σ cᵢ² sᵢ²/nᵢ)² / Σ (cᵢ² sᵢ²/nᵢ)² / (nᵢ − 1). Deterministic (no resampling); needs n ≥ 2 per cell.
+- **Pooled** rows (object = cpg = "all", per hand): the same contrasts with weights 1/K over the
+  K complete blocks (every cell with a finished run), i.e. the unweighted mean over objects × CPGs
+  of the block's cell means / effects, with the same Welch CI.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .figures.common import cpg_label, hand_label, plt, save, slug
+from .loading import Runs, cpg_sort_key
+
+FACTORS = ("hand_scale", "opposition")
+POOLED = "all"
+DLR_OVER_ICUB = 1.62      # the DLR/HIT II hand's size relative to the iCub's (hand.scale=1.62)
+LEVEL_ORDER = {"opposition": ("active", "fixed")}   # level 0 = the iCub's own thumb
+FACTOR_NAMES = {"hand_scale": "size", "opposition": "opposition"}
+COLUMNS = ["kind", "hand", "object", "cpg", "effect", "contrast", "n", "n_unfinished", "mean",
+           "std", "se", "df", "ci_lo", "ci_hi", "seeds", "n_blocks"]
+
+
+# --- Student t quantile without scipy ---------------------------------------------------------
+
+def _betacf(a: float, b: float, x: float) -> float:
+    """Continued fraction of the regularised incomplete beta (modified Lentz)."""
+    tiny, qab, qap, qam = 1e-300, a + b, a + 1.0, a - 1.0
+    c, d = 1.0, 1.0 - qab * x / qap
+    d = 1.0 / (d if abs(d) > tiny else tiny)
+    h = d
+    for m in range(1, 400):
+        m2 = 2 * m
+        aa = m * (b - m) * x / ((qam + m2) * (a + m2))
+        d = 1.0 + aa * d
+        d = 1.0 / (d if abs(d) > tiny else tiny)
+        c = 1.0 + aa / c
+        c = c if abs(c) > tiny else tiny
+        h *= d * c
+        aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2))
+        d = 1.0 + aa * d
+        d = 1.0 / (d if abs(d) > tiny else tiny)
+        c = 1.0 + aa / c
+        c = c if abs(c) > tiny else tiny
+        delta = d * c
+        h *= delta
+        if abs(delta - 1.0) < 1e-15:
+            break
+    return h
+
+
+def _betainc(a: float, b: float, x: float) -> float:
+    """Regularised incomplete beta I_x(a, b)."""
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
+    lbt = math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b) + a * math.log(x) + b * math.log1p(-x)
+    if x < (a + 1.0) / (a + b + 2.0):
+        return math.exp(lbt) * _betacf(a, b, x) / a
+    return 1.0 - math.exp(lbt) * _betacf(b, a, 1.0 - x) / b
+
+
+def t_quantile(p: float, df: float) -> float:
+    """Quantile of Student's t with (real) ``df`` degrees of freedom, p in (0.5, 1)."""
+    if not np.isfinite(df) or df <= 0:
+        return float("nan")
+    if df > 1e7:
+        df = 1e7
+    tail = 2.0 * (1.0 - p)                   # P(|T| > t) = I_{df/(df+t²)}(df/2, 1/2)
+    lo, hi = 0.0, 1.0
+    while _betainc(df / 2, 0.5, df / (df + hi * hi)) > tail:
+        hi *= 2.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if _betainc(df / 2, 0.5, df / (df + mid * mid)) > tail:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo < 1e-12 * max(1.0, hi):
+            break
+    return 0.5 * (lo + hi)
+
+
+def contrast(coefs, means, stds, ns, level: float = 0.95) -> dict:
+    """Σ cᵢ·meanᵢ over independent groups, its se, Welch–Satterthwaite df and t CI."""
+    c, m = np.asarray(coefs, float), np.asarray(means, float)
+    s, n = np.asarray(stds, float), np.asarray(ns, float)
+    est = float(np.sum(c * m))
+    out = {"mean": est, "se": np.nan, "df": np.nan, "ci_lo": np.nan, "ci_hi": np.nan}
+    if not np.isfinite(est) or np.any(n < 2) or not np.all(np.isfinite(s)):
+        return out
+    v = c * c * s * s / n
+    se = float(math.sqrt(v.sum()))
+    df = float(v.sum() ** 2 / np.sum(v * v / (n - 1))) if se > 0 else float(np.sum(n - 1))
+    half = t_quantile(0.5 + level / 2, df) * se
+    out.update(se=se, df=df, ci_lo=est - half, ci_hi=est + half)
+    return out
+
+
+# --- levels and labels ------------------------------------------------------------------------
+
+def factor_levels(values, factor: str) -> list:
+    """Levels in their fixed order: numbers ascending; opposition active, fixed; others sorted."""
+    vals = [v for v in dict.fromkeys(values) if not (isinstance(v, float) and math.isnan(v))
+            and v is not None]
+    order = LEVEL_ORDER.get(factor)
+    if order:
+        return [v for v in order if v in vals] + sorted((v for v in vals if v not in order), key=str)
+    try:
+        return sorted(vals, key=float)
+    except (TypeError, ValueError):
+        return sorted(vals, key=str)
+
+
+def _close(a, b) -> bool:
+    return abs(float(a) - float(b)) <= 1e-3 * max(abs(float(b)), 1e-9)
+
+
+def scale_label(scale, hand="icub") -> str:
+    """'iCub size' / 'DLR size' from ``hand.scale`` (relative to ``hand``'s own model); else
+    'scale ×S'."""
+    try:
+        s = float(scale)
+    except (TypeError, ValueError):
+        return str(scale)
+    own = "dlr" if "dlr" in str(hand).lower() else ("icub" if "icub" in str(hand).lower() else None)
+    if own == "icub":
+        named = {1.0: "iCub size", DLR_OVER_ICUB: "DLR size"}
+    elif own == "dlr":
+        named = {1.0: "DLR size", 1.0 / DLR_OVER_ICUB: "iCub size"}
+    else:
+        named = {}
+    for k, lab in named.items():
+        if _close(s, k):
+            return lab
+    return f"scale ×{s:g}"
+
+
+def level_label(factor: str, value, hand="icub") -> str:
+    if factor == "hand_scale":
+        return scale_label(value, hand)
+    if factor == "opposition":
+        return f"opposition {value}"
+    return f"{factor}={value}"
+
+
+def _contrast_text(factor: str, lv: list, hand) -> str:
+    return f"{level_label(factor, lv[1], hand)} − {level_label(factor, lv[0], hand)}"
+
+
+# --- the table --------------------------------------------------------------------------------
+
+def factorial_table(runs, factors=FACTORS, level: float = 0.95) -> pd.DataFrame:
+    """Tidy frame, one row per hand × object × CPG × factor cell (``kind='cell'``) and per
+    hand × object × CPG × effect (``kind='effect'``: each factor's main effect and the
+    interaction, 2 × 2 only), plus pooled rows (object = cpg = 'all').
+
+    ``runs``: an ``analysis.Runs`` or its ``runs`` frame. Columns: ``COLUMNS`` with the two factor
+    columns after ``cpg`` (cell rows: the levels; effect rows: NaN). ``effect``: for cells the
+    cell's name, for effects the factor (or 'A:B' for the interaction); ``contrast`` says which
+    level minus which.
+    """
+    fa, fb = factors
+    r = runs.runs if isinstance(runs, Runs) else runs
+    cols = COLUMNS[:4] + [fa, fb] + COLUMNS[4:]
+    if r.empty:
+        return pd.DataFrame(columns=cols)
+    rows = []
+    for hand in sorted(r["hand"].unique(), key=lambda h: (str(h).lower() != "icub", str(h))):
+        h = r[r["hand"] == hand]
+        la, lb = factor_levels(h[fa], fa), factor_levels(h[fb], fb)
+        cells = [(a, b) for a in la for b in lb]
+        is22 = len(la) == 2 and len(lb) == 2
+        blocks = []
+        objs = list(dict.fromkeys(h["object"]))
+        for obj in objs:
+            for cpg in sorted(h.loc[h["object"] == obj, "cpg"].unique(), key=cpg_sort_key):
+                g = h[(h["object"] == obj) & (h["cpg"] == cpg)]
+                stats = {}
+                for a, b in cells:
+                    e = g[(g[fa] == a) & (g[fb] == b)]
+                    fin = e[e["finished"]]
+                    vals = fin["final_reward"].to_numpy(dtype=float)
+                    n = len(vals)
+                    mean = float(np.mean(vals)) if n else np.nan
+                    std = float(np.std(vals, ddof=1)) if n > 1 else np.nan
+                    ci = contrast([1.0], [mean], [std], [n], level)
+                    stats[(a, b)] = (mean, std, n)
+                    rows.append({
+                        "kind": "cell", "hand": hand, "object": obj, "cpg": cpg, fa: a, fb: b,
+                        "effect": f"{fa}={a}, {fb}={b}", "contrast": "",
+                        "n": n, "n_unfinished": int((~e["finished"]).sum()),
+                        "std": std, **ci,
+                        "seeds": " ".join(str(s) for s in sorted(fin["seed"].dropna().tolist())),
+                        "n_blocks": 1})
+                blocks.append(((obj, cpg), stats, g))
+                if is22:
+                    rows += _effect_rows(hand, obj, cpg, [stats], la, lb, fa, fb, level,
+                                         n_unf=int((~g["finished"]).sum()))
+        # pooled over objects × CPGs: the complete blocks, equal weights
+        complete = [st for _k, st, _g in blocks if all(st[c][2] >= 1 for c in cells)]
+        n_unf = int((~h["finished"]).sum())
+        unf_cell = {c: int((~h.loc[(h[fa] == c[0]) & (h[fb] == c[1]), "finished"]).sum())
+                    for c in cells}
+        k = len(complete)
+        for a, b in cells:
+            m = [st[(a, b)][0] for st in complete]
+            s = [st[(a, b)][1] for st in complete]
+            n = [st[(a, b)][2] for st in complete]
+            ci = (contrast(np.full(k, 1.0 / k), m, s, n, level) if k
+                  else contrast([1.0], [np.nan], [np.nan], [0], level))
+            rows.append({"kind": "cell", "hand": hand, "object": POOLED, "cpg": POOLED, fa: a, fb: b,
+                         "effect": f"{fa}={a}, {fb}={b}", "contrast": "mean over blocks",
+                         "n": int(sum(n)), "n_unfinished": unf_cell[(a, b)], "std": np.nan, **ci,
+                         "seeds": "", "n_blocks": k})
+        if is22:
+            rows += _effect_rows(hand, POOLED, POOLED, complete, la, lb, fa, fb, level, n_unf=n_unf)
+    t = pd.DataFrame(rows)
+    t = t.reindex(columns=cols)
+    for c in ("n", "n_unfinished", "n_blocks"):
+        t[c] = t[c].astype(int)
+    return t
+
+
+def _effect_rows(hand, obj, cpg, blocks, la, lb, fa, fb, level, n_unf) -> list[dict]:
+    """Main effects and interaction over ``blocks`` (list of {(a, b): (mean, std, n)}), each
+    block weighted 1/K."""
+    (a0, a1), (b0, b1) = la, lb
+    base = {(a0, b0): 0, (a0, b1): 1, (a1, b0): 2, (a1, b1): 3}
+    coefs = {  # cells in order a0b0, a0b1, a1b0, a1b1
+        fa: ([-0.5, -0.5, 0.5, 0.5],
+             _contrast_text(fa, la, hand) + f" (mean over {FACTOR_NAMES.get(fb, fb)})"),
+        fb: ([-0.5, 0.5, -0.5, 0.5],
+             _contrast_text(fb, lb, hand) + f" (mean over {FACTOR_NAMES.get(fa, fa)})"),
+        f"{fa}:{fb}": ([1.0, -1.0, -1.0, 1.0],
+                       f"({level_label(fa, a1, hand)}: {b1} − {b0}) − "
+                       f"({level_label(fa, a0, hand)}: {b1} − {b0})"),
+    }
+    k = len(blocks)
+    rows = []
+    for name, (c4, text) in coefs.items():
+        if k:
+            c, m, s, n = [], [], [], []
+            for st in blocks:
+                for cell, i in base.items():
+                    c.append(c4[i] / k)
+                    m.append(st[cell][0])
+                    s.append(st[cell][1])
+                    n.append(st[cell][2])
+            ci = contrast(c, m, s, n, level)
+            n_tot = int(sum(n))
+        else:
+            ci, n_tot = contrast([1.0], [np.nan], [np.nan], [0], level), 0
+        rows.append({"kind": "effect", "hand": hand, "object": obj, "cpg": cpg, fa: np.nan,
+                     fb: np.nan, "effect": name, "contrast": text, "n": n_tot,
+                     "n_unfinished": n_unf, "std": np.nan, **ci, "seeds": "", "n_blocks": k})
+    return rows
+
+
+def factorial_hands(runs, factors=FACTORS) -> list:
+    """Hands whose loaded runs take at least two levels of each factor (where draw_all draws)."""
+    r = runs.runs if isinstance(runs, Runs) else runs
+    out = []
+    for hand, h in r.groupby("hand", sort=False):
+        if all(f in h.columns and len(factor_levels(h[f], f)) >= 2 for f in factors):
+            out.append(hand)
+    return sorted(out, key=lambda h: (str(h).lower() != "icub", str(h)))
+
+
+# --- the interaction plot ---------------------------------------------------------------------
+
+LINE_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange")
+
+
+def _factors_of(table: pd.DataFrame) -> tuple[str, str]:
+    i = list(table.columns).index("cpg")
+    return table.columns[i + 1], table.columns[i + 2]
+
+
+def plot_interaction(table: pd.DataFrame, hand=None, level: float = 0.95):
+    """Interaction plot: a panel per object (columns) × CPG (rows), plus a 'pooled' panel at the
+    top right (mean over objects × CPGs). x = the first factor (size: 'iCub size', 'DLR size'),
+    a line per level of the second (opposition), error bars the 95% CI of the cell mean; each
+    panel notes the interaction estimate and its CI."""
+    fa, fb = _factors_of(table)
+    hands = list(dict.fromkeys(table["hand"]))
+    hand = hands[0] if hand is None else hand
+    t = table[(table["hand"] == hand) & (table["kind"] == "cell")]
+    eff = table[(table["hand"] == hand) & (table["kind"] == "effect")]
+    la, lb = factor_levels(t[fa], fa), factor_levels(t[fb], fb)
+    objs = [o for o in dict.fromkeys(t["object"]) if o != POOLED]
+    cpgs = sorted({c for c in t["cpg"] if c != POOLED}, key=cpg_sort_key)
+    pooled = (t["object"] == POOLED).any()
+    nr, nc = max(len(cpgs), 1), len(objs) + int(pooled)
+    fig = plt.figure(figsize=(2.9 * nc + 0.8, 2.5 * nr + 1.0))
+    gs = fig.add_gridspec(nr, nc)
+    panels = [(r, c, obj, cpg) for r, cpg in enumerate(cpgs) for c, obj in enumerate(objs)]
+    if pooled:
+        panels.append((0, len(objs), POOLED, POOLED))
+    first = None
+    dodge = 0.06 * (np.arange(len(lb)) - (len(lb) - 1) / 2)
+    for r, c, obj, cpg in panels:
+        ax = fig.add_subplot(gs[r, c], sharey=first)
+        first = first or ax
+        d = t[(t["object"] == obj) & (t["cpg"] == cpg)]
+        for j, b in enumerate(lb):
+            e = d[d[fb] == b].set_index(fa).reindex(la)
+            x = np.arange(len(la)) + dodge[j]
+            m = e["mean"].to_numpy(float)
+            lo = np.where(np.isfinite(e["ci_lo"]), m - e["ci_lo"], 0.0)
+            hi = np.where(np.isfinite(e["ci_hi"]), e["ci_hi"] - m, 0.0)
+            ax.errorbar(x, m, yerr=[lo, hi], marker="o", ms=4, capsize=3, lw=1.3,
+                        color=LINE_COLOURS[j % len(LINE_COLOURS)], label=level_label(fb, b, hand))
+        ax.set_xticks(range(len(la)), [level_label(fa, a, hand) for a in la])
+        ax.set_xlim(-0.4, len(la) - 0.6)
+        ax.margins(y=0.18)     # room for the interaction note
+        ax.grid(alpha=0.3)
+        if obj == POOLED:
+            k = int(d["n_blocks"].max()) if len(d) else 0
+            ax.set_title(f"pooled ({k} object × CPG blocks)", fontsize=9)
+        else:
+            ax.set_title(f"{obj} · {cpg_label(cpg)}", fontsize=9)
+        if c == 0 or obj == POOLED:
+            ax.set_ylabel("final reward (rad)")
+        ie = eff[(eff["object"] == obj) & (eff["cpg"] == cpg) & (eff["effect"] == f"{fa}:{fb}")]
+        if len(ie) and np.isfinite(ie["mean"].iloc[0]):
+            e = ie.iloc[0]
+            ci = (f" [{e['ci_lo']:.2f}, {e['ci_hi']:.2f}]" if np.isfinite(e["ci_lo"]) else "")
+            ax.text(0.03, 0.97, f"interaction {e['mean']:.2f}{ci}", transform=ax.transAxes,
+                    ha="left", va="top", fontsize=7)
+        if d["mean"].isna().all():
+            ax.text(0.5, 0.5, "no finished runs", transform=ax.transAxes, ha="center", va="center",
+                    color="0.5")
+    if first is not None:
+        handles, labels = first.get_legend_handles_labels()
+        fig.legend(handles, labels, loc="upper right", ncol=len(labels), frameon=False)
+    fig.suptitle(f"Size × thumb opposition — {hand_label(hand)} (final reward: mean over seeds, "
+                 f"{level:.0%} CI)", x=0.02, ha="left", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    return fig
+
+
+# --- files ------------------------------------------------------------------------------------
+
+def _fmt_ci(e) -> str:
+    if not np.isfinite(e["mean"]):
+        return "—"
+    f = lambda v: f"{round(float(v), 2) + 0.0:.2f}"  # noqa: E731  (no '-0.00')
+    ci = f" [{f(e['ci_lo'])}, {f(e['ci_hi'])}]" if np.isfinite(e["ci_lo"]) else ""
+    return f"{f(e['mean'])}{ci}"
+
+
+def to_markdown(table: pd.DataFrame, level: float = 0.95) -> str:
+    """Per hand: the cells (object × CPG rows, a column per factor cell) and the effects."""
+    fa, fb = _factors_of(table)
+    lines = []
+    for hand, h in table.groupby("hand", sort=False):
+        cells = h[h["kind"] == "cell"]
+        la, lb = factor_levels(cells[fa], fa), factor_levels(cells[fb], fb)
+        combos = [(a, b) for a in la for b in lb]
+        blocks = list(dict.fromkeys(zip(h["object"], h["cpg"])))
+        name = lambda o, c: ("pooled", "all") if o == POOLED else (o, cpg_label(c))  # noqa: E731
+        lines += [f"### {hand_label(hand)} — size × thumb opposition", "",
+                  "Final reward per cell: mean [95% CI] (n finished seeds).", "",
+                  "| object | CPG | " + " | ".join(f"{level_label(fa, a, hand)}, "
+                                                   f"{level_label(fb, b, hand)}" for a, b in combos)
+                  + " |", "|---|---|" + "---|" * len(combos)]
+        for o, c in blocks:
+            d = cells[(cells["object"] == o) & (cells["cpg"] == c)]
+            vals = []
+            for a, b in combos:
+                e = d[(d[fa] == a) & (d[fb] == b)]
+                if e.empty:
+                    vals.append("")
+                    continue
+                e = e.iloc[0]
+                unf = e["n_unfinished"]
+                vals.append(_fmt_ci(e) + f" (n={e['n']}" + (f", {unf} unfinished" if unf else "")
+                            + ")")
+            lines.append("| " + " | ".join(name(o, c)) + " | " + " | ".join(vals) + " |")
+        effs = h[h["kind"] == "effect"]
+        if len(effs):
+            terms = list(dict.fromkeys(effs["effect"]))
+            heads = [effs.loc[effs["effect"] == t, "contrast"].iloc[0] if t != f"{fa}:{fb}"
+                     else "interaction" for t in terms]
+            lines += ["", "Effects: estimate [95% Welch CI].", "",
+                      "| object | CPG | " + " | ".join(heads) + " |",
+                      "|---|---|" + "---|" * len(terms)]
+            for o, c in blocks:
+                d = effs[(effs["object"] == o) & (effs["cpg"] == c)]
+                vals = [_fmt_ci(d[d["effect"] == t].iloc[0]) if (d["effect"] == t).any() else ""
+                        for t in terms]
+                lines.append("| " + " | ".join(name(o, c)) + " | " + " | ".join(vals) + " |")
+            inter = effs.loc[effs["effect"] == f"{fa}:{fb}", "contrast"]
+            if len(inter):
+                lines += ["", f"interaction = {inter.iloc[0]}."]
+        lines.append("")
+    lines.append("A run's final reward is the mean reward over its last 5% of trials; finished runs "
+                 "only. Cell CI: Student t (df n − 1). Effects: linear contrasts of the cell means "
+                 "(main effect = mean over the other factor of level 1 − level 0), 95% CI with "
+                 "Welch–Satterthwaite df. Pooled: unweighted mean over the object × CPG blocks "
+                 "with every cell run.")
+    return "\n".join(lines) + "\n"
+
+
+def write_factorial(table: pd.DataFrame, out_dir) -> list[Path]:
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    csv, md = out_dir / "factorial.csv", out_dir / "factorial.md"
+    table.to_csv(csv, index=False, float_format="%.4f")
+    md.write_text(to_markdown(table))
+    return [csv, md]
+
+
+def draw_factorial(runs: Runs, out_dir, formats=("png", "pdf"), factors=FACTORS) -> list:
+    """What draw_all writes: [(name, files, data)] — nothing unless some hand's runs take two or
+    more levels of each factor (``factorial_hands``)."""
+    hands = factorial_hands(runs, factors)
+    if not hands:
+        return []
+    table = factorial_table(runs.runs[runs.runs["hand"].isin(hands)], factors)
+    out = [("factorial_table", write_factorial(table, out_dir), table)]
+    for hand in hands:
+        name = slug("factorial", hand)
+        out.append((name, save(plot_interaction(table, hand), out_dir, name, formats),
+                    table[table["hand"] == hand]))
+    return out
