@@ -61,10 +61,7 @@ class HingedObject:
         else:
             shape = dict(shapeType=client.GEOM_BOX, halfExtents=[s / 2] * 3)
         col = client.createCollisionShape(**shape)
-        vis_args = dict(shape, rgbaColor=[0.85, 0.45, 0.15, 1.0])
-        if "height" in vis_args:
-            vis_args["length"] = vis_args.pop("height")
-        vis = client.createVisualShape(**vis_args)
+        vis = self._visual(client, shape, s, h)
         mass, inertia = object_mass_and_inertia(obj_cfg)
         self.mass = mass
         self.position = np.asarray(position, dtype=float)
@@ -79,6 +76,25 @@ class HingedObject:
         client.changeDynamics(self.body, 0, localInertiaDiagonal=inertia.tolist(), linearDamping=0,
                               angularDamping=0, jointDamping=float(obj_cfg.hinge_damping),
                               lateralFriction=float(obj_cfg.friction))
+
+    @staticmethod
+    def _visual(client, shape: dict, s: float, h: float) -> int:
+        """The shape in orange, with a dark stripe on its top so that a picture shows it turning."""
+        kind = shape["shapeType"]
+        extent = {client.GEOM_BOX: s / 2, client.GEOM_CYLINDER: s}.get(kind, 0.55 * s)
+        top = {client.GEOM_BOX: s / 2, client.GEOM_CYLINDER: h / 2}.get(kind, 0.82 * s)
+        main = dict(shapeType=kind, rgbaColor=[0.9, 0.5, 0.1, 1.0])
+        main.update({"radius": s} if kind != client.GEOM_BOX else {"halfExtents": [s / 2] * 3})
+        if kind == client.GEOM_CYLINDER:
+            main["length"] = h
+        stripe = dict(shapeType=client.GEOM_BOX, halfExtents=[extent * 0.9, extent * 0.12, extent * 0.1],
+                      rgbaColor=[0.15, 0.15, 0.3, 1.0])
+        return client.createVisualShapeArray(
+            shapeTypes=[main["shapeType"], stripe["shapeType"]],
+            radii=[main.get("radius", 0.0), 0.0], lengths=[main.get("length", 0.0), 0.0],
+            halfExtents=[main.get("halfExtents", [0, 0, 0]), stripe["halfExtents"]],
+            rgbaColors=[main["rgbaColor"], stripe["rgbaColor"]],
+            visualFramePositions=[[0, 0, 0], [0, 0, top]])
 
     def angle(self) -> float:
         """The hinge angle, unwrapped (PyBullet keeps counting past 2π)."""

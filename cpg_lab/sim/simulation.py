@@ -105,6 +105,7 @@ class Simulation:
         self._set_start_pose()
         self._check_clearance()
         self._start_state = c.saveState()
+        self._painted = False
 
     def _check_clearance(self) -> None:
         c = self.client
@@ -241,9 +242,13 @@ class Simulation:
         for slave, master, ratio in hand.couplings:
             c.resetJointState(hand.body, slave, angles[master] * ratio)
         c.resetJointState(self.object.body, 0, object_angle)
-        target = (self.object.position + np.asarray(self.cfg.hand.object_anchor) * self.cfg.hand.scale) / 2
-        size = float(np.linalg.norm(self.object.position)) + 0.05
-        view = c.computeViewMatrixFromYawPitchRoll(target.tolist(), 3.0 * size, 200, -50, 0, 2)
+        if not self._painted:
+            for link in range(-1, c.getNumJoints(hand.body)):
+                c.changeVisualShape(hand.body, link, rgbaColor=[0.55, 0.6, 0.7, 1.0] if link >= 0 else [0.35, 0.38, 0.45, 1.0])
+            self._painted = True
+        target = self.object.position * 0.6  # between the palm's centre and the object
+        distance = 2.5 * float(np.linalg.norm(self.object.position)) + 0.08
+        view = c.computeViewMatrixFromYawPitchRoll(target.tolist(), distance, 160, -55, 0, 2)
         proj = c.computeProjectionMatrixFOV(40, width / height, 0.01, 2.0)
         img = c.getCameraImage(width, height, view, proj, renderer=c.ER_TINY_RENDERER)
         return np.reshape(np.asarray(img[2], dtype=np.uint8), (height, width, 4))[:, :, :3]

@@ -1,0 +1,5 @@
+- experiment_name=pilot
+- hand=icub
+- object=sphere_small
+- cpg=H
+- trials=1000
