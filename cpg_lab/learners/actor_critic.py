@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from cpg_lab.learners.base import checked_reward
+
 _DISTRIBUTIONS = ("uniform", "normal", "zeros")
 
 
@@ -171,10 +173,7 @@ class ActorCritic:
         """TD = R − E (Eq 6); critic by Eq 7, actor by Eq 8, both with that TD."""
         if self._pending is None:
             raise RuntimeError(f"tell() without ask() at trial {self.trial}")
-        reward = float(reward)
-        if not math.isfinite(reward):
-            raise ValueError(f"tell(): reward at trial {self.trial} is {reward}; the reward must be "
-                             f"finite (check the trial's simulation and the reward scale)")
+        reward = checked_reward(reward, self.trial)
         p = self._pending
         e = evaluation(self.critic_weights, p["x"])
         td = reward - e

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import importlib
+import math
 from typing import Any, Callable, Protocol, runtime_checkable
 
 import numpy as np
@@ -37,6 +38,15 @@ class Learner(Protocol):
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         ...
+
+
+def checked_reward(reward: float, trial: int) -> float:
+    """The reward as a float; a NaN or infinite one stops the run naming the trial (every learner's tell)."""
+    reward = float(reward)
+    if not math.isfinite(reward):
+        raise ValueError(f"tell(): reward at trial {trial} is {reward}; the reward must be "
+                         f"finite (check the trial's simulation and the reward scale)")
+    return reward
 
 
 LearnerFactory = Callable[[Any, int, int, int, int], Learner]

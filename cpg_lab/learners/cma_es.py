@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from cpg_lab.learners.base import checked_reward
+
 # Options this learner sets itself; `learner.options` may not override them.
 _OWN_OPTIONS = ("bounds", "popsize", "seed", "randn", "verbose", "verb_log", "verb_disp")
 
@@ -205,10 +207,7 @@ class CMAES:
         td and evaluation are NaN: CMA-ES ranks rewards and keeps no value estimate."""
         if self._pending is None:
             raise RuntimeError(f"tell() without ask() at trial {self.trial}")
-        reward = float(reward)
-        if not math.isfinite(reward):
-            raise ValueError(f"tell(): reward at trial {self.trial} is {reward}; the reward must be "
-                             f"finite (check the trial's simulation and the reward scale)")
+        reward = checked_reward(reward, self.trial)
         opt = self._optimisers[self._pending]
         opt.fitness.append(-reward)
         generation = int(opt.es.countiter)

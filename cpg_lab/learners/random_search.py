@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from cpg_lab.learners.base import checked_reward
+
 
 def _get(cfg: Any, key: str, default: Any = None) -> Any:
     if cfg is None or not hasattr(cfg, "get"):
@@ -77,10 +79,7 @@ class RandomSearch:
         td = reward − evaluation (> 0 exactly when this proposal becomes the greedy one)."""
         if self._pending is None:
             raise RuntimeError(f"tell() without ask() at trial {self.trial}")
-        reward = float(reward)
-        if not math.isfinite(reward):
-            raise ValueError(f"tell(): reward at trial {self.trial} is {reward}; the reward must be "
-                             f"finite (check the trial's simulation and the reward scale)")
+        reward = checked_reward(reward, self.trial)
         p = self._pending
         k = self._index(p["x"])
         if k is None:
