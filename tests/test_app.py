@@ -190,3 +190,36 @@ def test_corrupt_checkpoint(finished):
     res = run(args, finished, check=False)
     assert res.returncode == 2
     assert f"error: checkpoint {folder / 'checkpoint.pkl'} is corrupt" in res.stderr and "Traceback" not in res.stderr
+
+
+def _run_in_terminal(args, cwd) -> str:
+    """run.py on a pseudo-terminal of 120 columns; everything it printed."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+    pid, fd = pty.fork()
+    if pid == 0:  # the child: a terminal of its own, then run.py
+        fcntl.ioctl(1, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
+        os.chdir(cwd)
+        os.execv(sys.executable, RUN + list(args))
+    data = b""
+    while True:
+        try:
+            chunk = os.read(fd, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        data += chunk
+    os.waitpid(pid, 0)
+    return data.decode(errors="replace")
+
+
+def test_progress_bar_on_a_terminal_log_lines_otherwise(tmp_path):
+    shown = _run_in_terminal(["trials=12", "task.steps=30"], tmp_path)
+    assert "12/12 [" in shown and "trial/s" in shown and "reward=" in shown
+    res = run(["trials=12", "task.steps=30", "log_every=4", "seed=1"], tmp_path)
+    lines = [ln for ln in res.stderr.splitlines() + res.stdout.splitlines() if "recent reward" in ln]
+    assert [ln.split(" - ")[1].split("  ")[0] for ln in lines] == ["trial 4/12", "trial 8/12", "trial 12/12"]
+    assert all("ETA" in ln for ln in lines)
