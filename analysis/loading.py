@@ -29,6 +29,12 @@ FINAL_FRACTION = 0.05       # SPEC §2: final reward = mean over the last 5% of 
 _ROLLOUT_RE = re.compile(r"trial_(\d+)\.parquet$")
 HAND_SCALE_DEFAULT = 1.0    # cpg_lab/config/schema.py HandConfig.scale
 OPPOSITION_DEFAULT = "active"   # cpg_lab/config/schema.py ThumbConfig.opposition
+# Besides hand × object × CPG, what the final-reward table and the reward curves keep apart (issue 7):
+# runs of another learner, hand size or thumb mode are never averaged together. The one place to
+# add a key; ``split_groups`` orders the levels, ``split_label`` names them.
+SPLIT_KEYS = ("learner", "hand_scale", "opposition")
+LEARNER_ORDER = ("actor_critic", "cma_es", "random_search")
+CURRICULUM_OBJECT = "curriculum"   # the ``object`` key of a run trained across objects (+ ``held_out``)
 
 
 class NoRunsError(RuntimeError):
@@ -146,6 +152,50 @@ def rollout_files(run_dir: Path) -> list[tuple[int, Path]]:
     return sorted(out)
 
 
+def _level_key(key: str, v):
+    if key == "learner":
+        return (LEARNER_ORDER.index(v) if v in LEARNER_ORDER else len(LEARNER_ORDER), str(v))
+    if key == "opposition":
+        return (0 if v == OPPOSITION_DEFAULT else 1, str(v))
+    try:
+        f = float(v)
+        return (0, f) if f == f else (1, 0.0)
+    except (TypeError, ValueError):
+        return (1, str(v))
+
+
+def varying_split_keys(df: pd.DataFrame) -> list[str]:
+    """The SPLIT_KEYS that take more than one value in ``df`` (e.g. one hand's rows)."""
+    return [k for k in SPLIT_KEYS if k in df.columns and df[k].nunique(dropna=False) > 1]
+
+
+def split_groups(df: pd.DataFrame):
+    """[(levels {key: value}, rows)] of ``df`` per combination of SPLIT_KEYS, in a fixed order
+    (actor_critic first; scale ascending; opposition active first)."""
+    keys = [k for k in SPLIT_KEYS if k in df.columns]
+    if not keys or df.empty:
+        return [({}, df)]
+    groups = [(dict(zip(keys, v if isinstance(v, tuple) else (v,))), g)
+              for v, g in df.groupby(keys, sort=False, dropna=False)]
+    return sorted(groups, key=lambda kg: [_level_key(k, kg[0][k]) for k in keys])
+
+
+def split_label(levels: dict, keys=SPLIT_KEYS) -> str:
+    """'cma_es', 'scale 1.62', 'opposition fixed', joined by ', ' — only for ``keys``."""
+    out = []
+    for k in keys:
+        if k not in levels:
+            continue
+        v = levels[k]
+        if k == "learner":
+            out.append(str(v))
+        elif k == "hand_scale":
+            out.append(f"scale {v:g}" if isinstance(v, (int, float)) else f"scale {v}")
+        else:
+            out.append(f"{k} {v}")
+    return ", ".join(out)
+
+
 def final_reward(rewards: np.ndarray, fraction: float = FINAL_FRACTION) -> float:
     """Mean reward over the last ``fraction`` of the trials (at least one trial)."""
     n = len(rewards)
@@ -261,6 +311,16 @@ def _read_run(d: Path):
 
     obj = _select(cfg, "object", {}) or {}
     obj = obj if isinstance(obj, dict) else {}
+    # learning across objects (cpg_lab/app/experiment.py): with two or more curriculum objects
+    # cfg.object is a placeholder; with one, that object is the one trained on
+    cur = _select(cfg, "curriculum.objects", {}) or {}
+    cur = cur if isinstance(cur, dict) else {}
+    held_out = _select(cfg, "curriculum.held_out", None) if len(cur) > 1 else None
+    if len(cur) == 1:
+        obj = next(iter(cur.values())) or {}
+        obj = {"name": next(iter(cur)), **obj} if isinstance(obj, dict) else {"name": next(iter(cur))}
+    elif len(cur) > 1:
+        obj = {"name": CURRICULUM_OBJECT, "shape": "mixed", "size": "mixed"}
     size_raw = obj.get("size")
     info = {
         "path": str(d),
@@ -279,6 +339,9 @@ def _read_run(d: Path):
         "hand_scale": _as_float(_select(cfg, "hand.scale", None), HAND_SCALE_DEFAULT),
         "opposition": str(_select(cfg, "hand.thumb.opposition", None) or OPPOSITION_DEFAULT),
         "trials_planned": _select(cfg, "trials", None),
+        "curriculum": len(cur) > 1,
+        "held_out": None if held_out is None else str(held_out),
+        "trained_on": " ".join(str(n) for n in cur if n != held_out) if len(cur) > 1 else None,
     }
     ov_path = d / ".hydra" / "overrides.yaml"
     overrides = {}

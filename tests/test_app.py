@@ -158,6 +158,8 @@ def finished(tmp_path):
 
 @pytest.mark.parametrize("args, needles", [
     (["hand=dlrr"], ["Could not find 'hand/dlrr'", "dlr", "icub"]),
+    (["object=teapot"], ["Could not find 'object/teapot'", "sphere_small", "cube_large"]),
+    (["cpg=X"], ["Could not find 'cpg/X'", "H"]),
     (["object.size=-1"], ["error: object.size=-1"]),
     (["trials=0"], ["error: trials=0: must be ≥ 1"]),
     (["no_such_key=1"], ["Could not override 'no_such_key'", "not in 'RunConfig'"]),
