@@ -2,7 +2,9 @@
 
 A run's final reward is the mean reward over its last 5% of trials (SPEC §2; computed by the
 loader, ``runs.runs.final_reward``). Only finished runs (result.json present) enter the means;
-unfinished ones are counted in ``n_unfinished`` and never averaged in.
+unfinished ones are counted in ``n_unfinished`` and never averaged in. Runs of another learner,
+hand scale or thumb opposition (``loading.SPLIT_KEYS``) get rows of their own; runs trained across
+objects (``curriculum``) are left out (analysis/across_objects.py).
 """
 
 from __future__ import annotations
@@ -14,31 +16,35 @@ import pandas as pd
 
 from . import paper_values
 from .figures.common import cpg_label, cpgs_of, hand_label, objects_of, plt
-from .loading import Runs, cpg_key
+from .loading import SPLIT_KEYS, Runs, cpg_key, split_groups, split_label, varying_split_keys
 
-COLUMNS = ["hand", "object", "size", "shape", "cpg", "mean", "std", "n", "n_unfinished", "seeds",
-           "best", "paper", "paper_best"]
+COLUMNS = ["hand", "object", "size", "shape", "cpg", *SPLIT_KEYS, "mean", "std", "n", "n_unfinished",
+           "seeds", "best", "paper", "paper_best"]
 
 
 def final_reward_table(runs: Runs) -> pd.DataFrame:
-    """Tidy table, one row per hand × object × CPG (CPGs of that hand that have any run)."""
+    """Tidy table, one row per hand × object × CPG × SPLIT_KEYS levels (those with any run).
+
+    ``best``: the best CPG per hand × object × levels; ``paper``: the paper's value for the hand ×
+    object × CPG (actor-critic, the hand's own size and thumb), beside every row."""
     r = runs.runs
+    if "curriculum" in r.columns:
+        r = r[~r["curriculum"].astype(bool)]
     rows = []
     paper = paper_values.final_rewards()
     paper = paper.assign(cpg=paper["cpg"].map(cpg_key))
     pidx = paper.set_index(["hand", "size", "shape", "cpg"])["final_reward"]
-    for hand in runs.hands:
+    for hand in [h for h in runs.hands if (r["hand"] == h).any()]:
         h = r[r["hand"] == hand]
         ph = paper_values.paper_hand(hand)
         for obj, size, shape in objects_of(h):
             o = h[h["object"] == obj]
-            for cpg in cpgs_of(o):
-                g = o[o["cpg"] == cpg]
+            for cpg, (levels, g) in [(c, lg) for c in cpgs_of(o) for lg in split_groups(o[o["cpg"] == c])]:
                 fin = g[g["finished"]]
                 vals = fin["final_reward"].to_numpy(dtype=float)
                 key = (ph, size, shape, cpg_key(cpg))
                 rows.append({
-                    "hand": hand, "object": obj, "size": size, "shape": shape, "cpg": cpg,
+                    "hand": hand, "object": obj, "size": size, "shape": shape, "cpg": cpg, **levels,
                     "mean": float(np.mean(vals)) if len(vals) else np.nan,
                     "std": float(np.std(vals, ddof=1)) if len(vals) > 1 else np.nan,
                     "n": len(vals), "n_unfinished": int((~g["finished"]).sum()),
@@ -48,9 +54,10 @@ def final_reward_table(runs: Runs) -> pd.DataFrame:
     t = pd.DataFrame(rows, columns=COLUMNS[:-2] + ["paper"])
     if t.empty:
         return pd.DataFrame(columns=COLUMNS)
-    grp = t.groupby(["hand", "object"], sort=False)
+    grp = t.groupby(["hand", "object", *SPLIT_KEYS], sort=False, dropna=False)
     t["best"] = t["mean"].notna() & (t["mean"] == grp["mean"].transform("max"))
-    t["paper_best"] = t["paper"].notna() & (t["paper"] == grp["paper"].transform("max"))
+    paper_max = t.groupby(["hand", "object"], sort=False)["paper"].transform("max")
+    t["paper_best"] = t["paper"].notna() & (t["paper"] == paper_max)
     return t[COLUMNS]
 
 
@@ -61,61 +68,74 @@ def _fmt(m, s) -> str:
 
 
 def to_markdown(table: pd.DataFrame) -> str:
-    """Per hand: rows objects, columns CPGs; 'ours (paper)'; our best per object in bold,
-    the paper's best per object marked with *."""
+    """Per hand (and per learner / scale / opposition where those vary within it): rows objects,
+    columns CPGs; 'ours (paper)'; our best per object in bold, the paper's best per object marked *."""
     lines = []
-    for hand, h in table.groupby("hand", sort=False):
-        cpgs = cpgs_of(h)
+    for hand, hh in table.groupby("hand", sort=False):
+        keys = varying_split_keys(hh)
         n_tab = {"icub": "Table 3", "dlr": "Table 4"}.get(paper_values.paper_hand(hand) or "", "")
-        lines.append(f"### {hand_label(hand)}" + (f" (paper's {n_tab})" if n_tab else ""))
-        lines.append("")
-        lines.append("| object | " + " | ".join(cpg_label(c) for c in cpgs) + " |")
-        lines.append("|---|" + "---|" * len(cpgs))
-        for obj, o in h.groupby("object", sort=False):
-            row = o.iloc[0]
-            cells = []
-            for c in cpgs:
-                e = o[o["cpg"] == c]
-                if e.empty:
-                    cells.append("")
-                    continue
-                e = e.iloc[0]
-                v = _fmt(e["mean"], e["std"])
-                if e["best"]:
-                    v = f"**{v}**"
-                v += f" (n={e['n']}" + (f", {e['n_unfinished']} unfinished" if e["n_unfinished"] else "") + ")"
-                if np.isfinite(e["paper"]):
-                    v += f" · paper {e['paper']:.2f}" + ("*" if e["paper_best"] else "")
-                cells.append(v)
-            lines.append(f"| {row['size']} {row['shape']} | " + " | ".join(cells) + " |")
-        lines.append("")
+        for levels, h in (split_groups(hh) if keys else [({}, hh)]):
+            lines.append(f"### {hand_label(hand)}" + (f" — {split_label(levels, keys)}" if keys else "")
+                         + (f" (paper's {n_tab})" if n_tab else ""))
+            lines.append("")
+            lines += _markdown_rows(h)
+            lines.append("")
     lines.append("Mean ± std over finished seeds of the mean reward over the last 5% of trials (rad); "
                  "**bold**: best CPG per object here; *: the paper's best per object.")
     return "\n".join(lines) + "\n"
 
 
+def _markdown_rows(h: pd.DataFrame) -> list[str]:
+    cpgs = cpgs_of(h)
+    lines = ["| object | " + " | ".join(cpg_label(c) for c in cpgs) + " |", "|---|" + "---|" * len(cpgs)]
+    for obj, o in h.groupby("object", sort=False):
+        row = o.iloc[0]
+        cells = []
+        for c in cpgs:
+            e = o[o["cpg"] == c]
+            if e.empty:
+                cells.append("")
+                continue
+            e = e.iloc[0]
+            v = _fmt(e["mean"], e["std"])
+            if e["best"]:
+                v = f"**{v}**"
+            v += f" (n={e['n']}" + (f", {e['n_unfinished']} unfinished" if e["n_unfinished"] else "") + ")"
+            if np.isfinite(e["paper"]):
+                v += f" · paper {e['paper']:.2f}" + ("*" if e["paper_best"] else "")
+            cells.append(v)
+        lines.append(f"| {row['size']} {row['shape']} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def plot_final_reward_heatmap(table: pd.DataFrame, hand):
-    """Heat map rows objects × columns CPGs, cell = mean ± std (paper value below); best boxed."""
+    """Heat map rows objects × columns CPGs, cell = mean ± std (paper value below); best boxed.
+    Where learner / scale / opposition vary within the hand, a row per object × their levels
+    (labelled e.g. 'small sphere · cma_es')."""
     from matplotlib.patches import Rectangle
 
     h = table[table["hand"] == hand]
-    objs = list(dict.fromkeys(h["object"]))
+    keys = varying_split_keys(h)
+    levels = [split_label(lv, keys) for lv, _g in split_groups(h)] if keys else [""]
+    h = h.assign(_lv=[split_label(e, keys) for e in h[keys].to_dict("records")] if keys else "")
+    objs = [(o, lv) for o in dict.fromkeys(h["object"]) for lv in levels
+            if ((h["object"] == o) & (h["_lv"] == lv)).any()]
     cpgs = cpgs_of(h)
     m = np.full((len(objs), len(cpgs)), np.nan)
     for _, e in h.iterrows():
-        m[objs.index(e["object"]), cpgs.index(e["cpg"])] = e["mean"]
-    fig, ax = plt.subplots(figsize=(1.9 * len(cpgs) + 2.2, 0.55 * len(objs) + 1.6))
+        m[objs.index((e["object"], e["_lv"])), cpgs.index(e["cpg"])] = e["mean"]
+    fig, ax = plt.subplots(figsize=(1.9 * len(cpgs) + 2.2 + 0.8 * bool(keys), 0.55 * len(objs) + 1.6))
     im = ax.imshow(np.ma.masked_invalid(m), cmap="viridis", aspect="auto")
     fig.colorbar(im, ax=ax, label="final reward (rad)")
     labels = {o: f"{s} {sh}" for o, s, sh in h[["object", "size", "shape"]].itertuples(index=False)}
-    ax.set_yticks(range(len(objs)), [labels[o] for o in objs])
+    ax.set_yticks(range(len(objs)), [labels[o] + (f" · {lv}" if lv else "") for o, lv in objs])
     ax.set_xticks(range(len(cpgs)), [cpg_label(c) for c in cpgs])
     ax.set_xlabel("CPG")
     ax.set_ylabel("object")
     finite = m[np.isfinite(m)]
     mid = (finite.min() + finite.max()) / 2 if finite.size else 0
     for _, e in h.iterrows():
-        i, j = objs.index(e["object"]), cpgs.index(e["cpg"])
+        i, j = objs.index((e["object"], e["_lv"])), cpgs.index(e["cpg"])
         txt = _fmt(e["mean"], e["std"])
         if e["n"] < h["n"].max() or e["n_unfinished"]:
             txt += f" (n={e['n']})"

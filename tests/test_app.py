@@ -166,6 +166,8 @@ def finished(tmp_path):
     (["hand.no_such_key=1"], ["Could not override 'hand.no_such_key'"]),
     (["object.size=big"], ["object.size", "could not be converted"]),
     (["learner.eta_actor=0"], ["error: learner.eta_actor"]),
+    (["hand.substeps=1", "controller.armature_factor=1", "controller.gain_scale=1.0"],
+     ["error: physics diverged at step", "hand.substeps"]),
 ])
 def test_bad_input_is_one_clear_error(finished, args, needles):
     res = run([*args, *FAST], finished, check=False)

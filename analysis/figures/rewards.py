@@ -1,11 +1,13 @@
-"""Reward curves (paper Figs 5, 10, 16, 18): a panel per object, a line per CPG."""
+"""Reward curves (paper Figs 5, 10, 16, 18): a panel per object, a line per CPG (× learner / hand
+scale / opposition where those vary within the hand: ``loading.SPLIT_KEYS``, told apart by line
+style). Runs trained across objects are left out (analysis/across_objects.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 
-from ..loading import Runs
+from ..loading import SPLIT_KEYS, Runs, split_groups, split_label, varying_split_keys
 from .common import cpg_colour, cpg_label, cpgs_of, hand_label, moving_average, object_grid, plt
 
 
@@ -22,7 +24,8 @@ def smoothed_rewards(runs: Runs, window: int = 50, hand=None) -> pd.DataFrame:
     if not parts:
         return pd.DataFrame(columns=["run", "trial", "reward_smooth"])
     out = pd.concat(parts, ignore_index=True)
-    keys = runs.runs[["run", "hand", "object", "shape", "size", "cpg", "seed", "finished"]]
+    keys = runs.runs[["run", "hand", "object", "shape", "size", "cpg", *SPLIT_KEYS, "seed", "finished",
+                      "curriculum"]]
     return out.merge(keys, on="run", how="left")
 
 
@@ -35,10 +38,12 @@ def reward_curve_data(runs: Runs, hand, window: int = 50, band: str = "std") -> 
     if band not in ("std", "minmax"):
         raise ValueError("band must be 'std' or 'minmax'")
     s = smoothed_rewards(runs, window, hand)
-    cols = ["hand", "object", "size", "shape", "cpg", "trial", "mean", "lo", "hi", "n_seeds"]
+    s = s[~s["curriculum"].astype(bool)]
+    cols = ["hand", "object", "size", "shape", "cpg", *SPLIT_KEYS, "trial", "mean", "lo", "hi", "n_seeds"]
     if s.empty:
         return pd.DataFrame(columns=cols)
-    g = s.groupby(["object", "size", "shape", "cpg", "trial"], sort=True)["reward_smooth"]
+    g = s.groupby(["object", "size", "shape", "cpg", *SPLIT_KEYS, "trial"], sort=True,
+                  dropna=False)["reward_smooth"]
     a = g.agg(["mean", "std", "min", "max", "count"]).reset_index()
     if band == "std":
         sd = a["std"].fillna(0.0)
@@ -55,18 +60,26 @@ def plot_reward_curves(data: pd.DataFrame, hand, window: int = 50, band: str = "
     fig, axes = plt.subplots(len(sizes), len(shapes), figsize=(4.0 * len(shapes), 2.8 * len(sizes)),
                              sharex=True, sharey=True, squeeze=False)
     cpgs = cpgs_of(data) if len(data) else []
+    keys = varying_split_keys(data)     # e.g. learner: a line style per level
+    levels = [lv for lv, _g in split_groups(data[keys].drop_duplicates())] if keys else [{}]
+    styles = ("-", "--", ":", "-.")
     for r, size in enumerate(sizes):
         for c, shape in enumerate(shapes):
             ax = axes[r][c]
             ax.set_title(f"{size} {shape}")
             d = data[(data["size"] == size) & (data["shape"] == shape)]
             for cpg in cpgs:
-                e = d[d["cpg"] == cpg]
-                if e.empty:
-                    continue
-                col = cpg_colour(cpg)
-                ax.fill_between(e["trial"], e["lo"], e["hi"], color=col, alpha=0.2, linewidth=0)
-                ax.plot(e["trial"], e["mean"], color=col, label=cpg_label(cpg), lw=1.2)
+                for k, lv in enumerate(levels):
+                    e = d[d["cpg"] == cpg]
+                    for key, v in lv.items():
+                        e = e[(e[key] == v) | (e[key].isna() & pd.isna(v))]
+                    if e.empty:
+                        continue
+                    col = cpg_colour(cpg)
+                    label = cpg_label(cpg) + (f" · {split_label(lv, keys)}" if keys else "")
+                    ax.fill_between(e["trial"], e["lo"], e["hi"], color=col, alpha=0.2, linewidth=0)
+                    ax.plot(e["trial"], e["mean"], color=col, label=label, lw=1.2,
+                            ls=styles[k % len(styles)])
             if d.empty:
                 ax.text(0.5, 0.5, "no runs", transform=ax.transAxes, ha="center", va="center",
                         color="0.5")
@@ -82,7 +95,7 @@ def plot_reward_curves(data: pd.DataFrame, hand, window: int = 50, band: str = "
                 handles.append(h)
                 labels.append(lab)
     if handles:
-        fig.legend(handles, labels, loc="upper right", ncol=len(labels), frameon=False)
+        fig.legend(handles, labels, loc="upper right", ncol=min(len(labels), 6), frameon=False)
     band_txt = "± std" if band == "std" else "min–max"
     fig.suptitle(f"Reward during learning — {hand_label(hand)} "
                  f"(mean over seeds, band {band_txt}, moving average {window} trials)", x=0.02,
