@@ -7,9 +7,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from . import factorial, tables
+from . import across_objects, factorial, tables
 from .animation import animate_rollout
 from .figures import gates as fg
+from .figures import learners as fl
 from .figures import rewards as fr
 from .figures import rollouts as fro
 from .figures.common import objects_of, save, slug
@@ -44,6 +45,8 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
             for f in files:
                 print(f"analysis: wrote {f}")
 
+    everything = runs   # runs trained across objects: only their own figures (the end); the rest per object
+    runs, curriculum = across_objects.split_runs(runs)
     table = tables.final_reward_table(runs)
     put("final_reward_table", tables.write_tables(table, out_dir), table)
     for name, files, data in factorial.draw_factorial(runs, out_dir, formats):  # size × opposition
@@ -71,6 +74,12 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
             if len(d):
                 name = slug("gates", hand, obj)
                 put(name, save(fg.plot_gates(d, hand, window), out_dir, name, formats), d)
+
+    for name, files, data in fl.draw_learners(runs, out_dir, window, band, formats):  # several learners
+        put(name, files, data)
+    if len(curriculum.runs):
+        for name, files, data in across_objects.draw_across_objects(everything, out_dir, formats, band):
+            put(name, files, data)
 
     d = fro.out_vector_data(runs, pick=pick)
     if (d["source"] == "run").any():

@@ -129,11 +129,22 @@ def make_rollout(hand, shape, size, rng, steps=300, dt=0.01, nu=5.5) -> pd.DataF
 
 def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=0, n_trials=200,
               rollout_trials=None, finished=True, size_as="metres", learner="actor_critic",
-              extra_overrides=(), rng=None, hand_cfg=None) -> Path:
+              extra_overrides=(), rng=None, hand_cfg=None, rewards=None, final_reward_eval=None,
+              curriculum=None, held_out=None, eval_rewards=None, eval_every=0) -> Path:
     """Write one run folder; returns its path.
 
     ``hand_cfg``: optional dict merged into the saved ``hand`` config, e.g.
     ``{"scale": 1.62, "thumb": {"opposition": "fixed"}}`` (without it the config is as before).
+    ``rewards``: the per-trial rewards to write (length ``n_trials``) instead of the made-up curve.
+    ``final_reward_eval``: a per-object run's noise-free reward at the last trial (result.json's
+    ``final_reward_eval`` / ``final_reward_eval_by_object``; ``reward_eval`` on evaluation rows,
+    rising linearly to it).
+    ``curriculum``: object names (``shape_size``) of a run trained across objects
+    (``+experiment=across_objects``): config ``curriculum.objects`` / ``held_out`` (``cfg.object``
+    stays the placeholder), a per-trial ``object`` drawn from the trained ones, ``reward_eval`` and
+    ``reward_eval.<object>`` on evaluation rows (trial 0, every ``eval_every``, the last), rising
+    linearly to ``eval_rewards[object]`` at the last trial, and result.json as cpg_lab/app/experiment.py
+    writes it. No rollouts unless ``rollout_trials`` is given (then per object, rollouts/<object>/).
     """
     run_dir = Path(run_dir)
     (run_dir / ".hydra").mkdir(parents=True, exist_ok=True)
@@ -149,29 +160,64 @@ def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=
         "seed": seed,
         "trials": n_trials,
     }
+    if curriculum:
+        cfg["curriculum"] = {"held_out": held_out, "objects": {
+            n: {"name": n, "shape": n.split("_")[0], "size": SIZES_M[n.split("_")[1]]} for n in curriculum}}
+        cfg["eval_every"] = eval_every
     cfg = OmegaConf.create(cfg)
     if hand_cfg:
         cfg.hand = OmegaConf.merge(cfg.hand, hand_cfg)
     OmegaConf.save(cfg, run_dir / ".hydra" / "config.yaml")
     overrides = [f"hand={hand}", f"object={name}", f"cpg={cpg}", f"seed={seed}", f"trials={n_trials}",
                  *extra_overrides]
+    if curriculum:
+        overrides = ["+experiment=across_objects", f"hand={hand}", f"cpg={cpg}", f"seed={seed}",
+                     f"trials={n_trials}", f"curriculum.held_out={held_out}", *extra_overrides]
     OmegaConf.save(OmegaConf.create(overrides), run_dir / ".hydra" / "overrides.yaml")
     (run_dir / "run.log").write_text(f"synthetic run {hand} {name} {cpg} seed={seed}\n")
     written = n_trials if finished else max(n_trials // 2, 1)
-    trials = make_trials(hand, shape, size, cpg, seed, n_trials, rng).iloc[:written]
+    trials = make_trials(hand, shape, size, cpg, seed, n_trials, rng)
+    if rewards is not None:
+        trials["reward"] = trials["rotation"] = np.asarray(rewards, dtype=float)
+    ev_rows = (trials["trial"] == 0) | (trials["trial"] == n_trials - 1)
+    if eval_every:
+        ev_rows |= (trials["trial"] + 1) % eval_every == 0
+    ramp = (trials["trial"] + 1) / n_trials
+    by_object = None
+    if curriculum:
+        trained = [n for n in curriculum if n != held_out]
+        eval_rewards = eval_rewards or {n: _final_target(hand, n.split("_")[0], n.split("_")[1], cpg, seed)
+                                        for n in curriculum}
+        trials["object"] = np.asarray(trained)[rng.integers(len(trained), size=n_trials)]
+        for n in curriculum:
+            trials[f"reward_eval.{n}"] = np.where(ev_rows, eval_rewards[n] * ramp, np.nan)
+        trials["reward_eval"] = np.where(ev_rows, np.mean([eval_rewards[n] for n in trained]) * ramp, np.nan)
+        by_object = {n: float(eval_rewards[n]) for n in curriculum}
+    elif final_reward_eval is not None:
+        trials["reward_eval"] = np.where(ev_rows, final_reward_eval * ramp, np.nan)
+        by_object = {name: float(final_reward_eval)}
+    trials = trials.iloc[:written]
     trials.to_parquet(run_dir / "trials.parquet", index=False)
     if rollout_trials is None:
-        rollout_trials = [0, written - 1]
+        rollout_trials = [] if curriculum else [0, written - 1]
     (run_dir / "rollouts").mkdir(exist_ok=True)
     for tr in rollout_trials:
         if tr < written:
-            make_rollout(hand, shape, size, rng).to_parquet(
-                run_dir / "rollouts" / f"trial_{tr:06d}.parquet", index=False)
+            for sub in (curriculum or [None]):
+                folder = run_dir / "rollouts" / (sub or "")
+                folder.mkdir(exist_ok=True)
+                make_rollout(hand, shape, size, rng).to_parquet(folder / f"trial_{tr:06d}.parquet",
+                                                                index=False)
     if finished:
         k = max(1, math.ceil(0.05 * n_trials))
         res = {"final_reward": float(trials["reward"].iloc[-k:].mean()),
                "final_reward_eval": float(trials["evaluation"].iloc[-1]),
                "trials": n_trials, "wall_time_s": 1.0}
+        if by_object is not None:
+            res["final_reward_eval"] = float(trials["reward_eval"].iloc[-1])
+            res.update(final_reward_eval_by_object=by_object,
+                       trained_on=[n for n in by_object if n != held_out], held_out=held_out,
+                       hand=hand, object=name, cpg=cpg, learner=learner, seed=seed)
         (run_dir / "result.json").write_text(json.dumps(res))
     return run_dir
 
