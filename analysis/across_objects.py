@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .figures.common import cpg_label, hand_label, plt, save, slug
+from .figures.common import band_over_seeds, cpg_label, hand_label, plt, save, slug
 from .loading import SPLIT_KEYS, Runs, cpg_sort_key, split_groups, split_label
 
 MATCH_SECTIONS = ("hand", "cpg", "learner", "controller", "task")
@@ -278,15 +278,9 @@ def eval_curve_data(runs: Runs, hand, band: str = "std") -> pd.DataFrame:
     long["run"] = long["run"].astype(str)
     long = long.merge(r[["run", "hand", "held_out", "cpg", *SPLIT_KEYS]], on="run")
     keys = ["hand", "held_out", "cpg", *SPLIT_KEYS, "series", "trial"]
-    a = long.groupby(keys, dropna=False, sort=True)["value"].agg(
-        ["mean", "std", "min", "max", "count"]).reset_index()
-    if band == "std":
-        sd = a["std"].fillna(0.0)
-        a["lo"], a["hi"] = a["mean"] - sd, a["mean"] + sd
-    else:
-        a["lo"], a["hi"] = a["min"], a["max"]
+    a = band_over_seeds(long, keys, "value", band)
     a["is_held_out"] = a["series"] == a["held_out"]
-    return a.rename(columns={"count": "n_seeds"})[cols]
+    return a[cols]
 
 
 def plot_eval_curves(data: pd.DataFrame, hand, band: str = "std"):

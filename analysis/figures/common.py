@@ -130,3 +130,30 @@ def moving_average(x: np.ndarray, window: int) -> np.ndarray:
     out[:w] = c[1:w + 1] / np.arange(1, w + 1)
     out[w:] = (c[w + 1:] - c[1:len(x) - w + 1]) / w
     return out
+
+
+def band_over_seeds(frame: pd.DataFrame, keys: list[str], value: str, band: str = "std") -> pd.DataFrame:
+    """Per group of `keys`: mean of `value` over seeds, a band (lo, hi) of ± std or min–max, n_seeds."""
+    a = frame.groupby(keys, sort=True, dropna=False)[value].agg(
+        ["mean", "std", "min", "max", "count"]).reset_index()
+    if band == "std":
+        sd = a["std"].fillna(0.0)
+        a["lo"], a["hi"] = a["mean"] - sd, a["mean"] + sd
+    else:
+        a["lo"], a["hi"] = a["min"], a["max"]
+    return a.rename(columns={"count": "n_seeds"})
+
+
+def grid_legend(fig, axes, max_columns: int = 6, **kwargs) -> int:
+    """One figure legend for a grid of panels: every label once, in the order first drawn.
+    Returns how many labels it holds."""
+    handles, labels = [], []
+    for ax in np.ravel(axes):
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    if handles:
+        fig.legend(handles, labels, loc="upper right", frameon=False, ncol=min(len(labels), max_columns), **kwargs)
+    return len(labels)
+

@@ -32,7 +32,7 @@ import pandas as pd
 
 from .. import tables
 from ..loading import SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, split_groups, split_label
-from .common import cpg_label, hand_label, object_grid, plt, save, slug
+from .common import band_over_seeds, cpg_label, grid_legend, hand_label, object_grid, plt, save, slug
 from .rewards import smoothed_rewards
 
 LEARNER_COLOURS = {"actor_critic": "tab:red", "cma_es": "tab:blue", "random_search": "0.45"}
@@ -89,15 +89,9 @@ def learner_curve_data(runs: Runs, hand, window: int = 50, band: str = "std") ->
     if s.empty:
         return pd.DataFrame(columns=cols)
     keys = ["object", "size", "shape", "cpg", *SPLIT_KEYS, "trials", "trial"]
-    a = s.groupby(keys, sort=True, dropna=False)["reward_smooth"].agg(
-        ["mean", "std", "min", "max", "count"]).reset_index()
-    if band == "std":
-        sd = a["std"].fillna(0.0)
-        a["lo"], a["hi"] = a["mean"] - sd, a["mean"] + sd
-    else:
-        a["lo"], a["hi"] = a["min"], a["max"]
+    a = band_over_seeds(s, keys, "reward_smooth", band)
     a["hand"] = hand
-    return a.rename(columns={"count": "n_seeds"})[cols]
+    return a[cols]
 
 
 def learner_table(runs: Runs, hands=None) -> pd.DataFrame:
@@ -180,20 +174,12 @@ def plot_learner_curves(data: pd.DataFrame, hand, window: int = 50, band: str = 
             if c == 0:
                 ax.set_ylabel("reward (rad)")
             ax.grid(alpha=0.3)
-    handles, labels = [], []
-    for ax in axes.flat:
-        for h, lab in zip(*ax.get_legend_handles_labels()):
-            if lab not in labels:
-                handles.append(h)
-                labels.append(lab)
-    if handles:
-        fig.legend(handles, labels, loc="upper right", bbox_to_anchor=(0.995, 0.96),
-                   ncol=min(len(labels), 4), frameon=False, fontsize=8)
+    n_labels = grid_legend(fig, axes, max_columns=4, bbox_to_anchor=(0.995, 0.96), fontsize=8)
     band_txt = "± std" if band == "std" else "min–max"
     fig.suptitle(f"Learners — {hand_label(hand)} (mean over finished seeds, band {band_txt}, moving "
                  f"average {window}; each object × CPG cut to its shortest run)", x=0.02, y=0.995,
                  ha="left", fontsize=10)
-    nrows = math.ceil(len(labels) / 4) if handles else 0
+    nrows = math.ceil(n_labels / 4)
     fig.tight_layout(rect=(0, 0, 1, 0.95 - 0.025 * nrows))
     return fig
 

@@ -4,11 +4,11 @@ style). Runs trained across objects are left out (analysis/across_objects.py).""
 
 from __future__ import annotations
 
-import numpy as np
 import pandas as pd
 
 from ..loading import SPLIT_KEYS, Runs, split_groups, split_label, varying_split_keys
-from .common import cpg_colour, cpg_label, cpgs_of, hand_label, moving_average, object_grid, plt
+from .common import (band_over_seeds, cpg_colour, cpg_label, cpgs_of, grid_legend, hand_label, moving_average,
+                     object_grid, plt)
 
 
 def smoothed_rewards(runs: Runs, window: int = 50, hand=None) -> pd.DataFrame:
@@ -42,16 +42,9 @@ def reward_curve_data(runs: Runs, hand, window: int = 50, band: str = "std") -> 
     cols = ["hand", "object", "size", "shape", "cpg", *SPLIT_KEYS, "trial", "mean", "lo", "hi", "n_seeds"]
     if s.empty:
         return pd.DataFrame(columns=cols)
-    g = s.groupby(["object", "size", "shape", "cpg", *SPLIT_KEYS, "trial"], sort=True,
-                  dropna=False)["reward_smooth"]
-    a = g.agg(["mean", "std", "min", "max", "count"]).reset_index()
-    if band == "std":
-        sd = a["std"].fillna(0.0)
-        a["lo"], a["hi"] = a["mean"] - sd, a["mean"] + sd
-    else:
-        a["lo"], a["hi"] = a["min"], a["max"]
+    a = band_over_seeds(s, ["object", "size", "shape", "cpg", *SPLIT_KEYS, "trial"], "reward_smooth", band)
     a["hand"] = hand
-    return a.rename(columns={"count": "n_seeds"})[cols]
+    return a[cols]
 
 
 def plot_reward_curves(data: pd.DataFrame, hand, window: int = 50, band: str = "std", runs_df=None):
@@ -88,14 +81,7 @@ def plot_reward_curves(data: pd.DataFrame, hand, window: int = 50, band: str = "
             if c == 0:
                 ax.set_ylabel("reward (rad)")
             ax.grid(alpha=0.3)
-    handles, labels = [], []
-    for ax in axes.flat:
-        for h, lab in zip(*ax.get_legend_handles_labels()):
-            if lab not in labels:
-                handles.append(h)
-                labels.append(lab)
-    if handles:
-        fig.legend(handles, labels, loc="upper right", ncol=min(len(labels), 6), frameon=False)
+    grid_legend(fig, axes)
     band_txt = "± std" if band == "std" else "min–max"
     fig.suptitle(f"Reward during learning — {hand_label(hand)} "
                  f"(mean over seeds, band {band_txt}, moving average {window} trials)", x=0.02,
