@@ -32,6 +32,7 @@ import pandas as pd
 
 from .figures.common import cpg_label, hand_label, plt, save, slug
 from .loading import Runs, cpg_sort_key
+from .tables import write_csv_and_markdown
 
 FACTORS = ("hand_scale", "opposition")
 POOLED = "all"
@@ -426,12 +427,7 @@ def to_markdown(table: pd.DataFrame, level: float = 0.95) -> str:
 
 
 def write_factorial(table: pd.DataFrame, out_dir) -> list[Path]:
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    csv, md = out_dir / "factorial.csv", out_dir / "factorial.md"
-    table.to_csv(csv, index=False, float_format="%.4f")
-    md.write_text(to_markdown(table))
-    return [csv, md]
+    return write_csv_and_markdown(table, out_dir, "factorial", to_markdown(table))
 
 
 def draw_factorial(runs: Runs, out_dir, formats=("png", "pdf"), factors=FACTORS) -> list:

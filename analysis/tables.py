@@ -153,10 +153,15 @@ def plot_final_reward_heatmap(table: pd.DataFrame, hand):
     return fig
 
 
-def write_tables(table: pd.DataFrame, out_dir) -> list[Path]:
+def write_csv_and_markdown(table: pd.DataFrame, out_dir, stem: str, markdown: str) -> list[Path]:
+    """<stem>.csv (4 decimals) and <stem>.md in out_dir."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    csv, md = out_dir / "final_reward.csv", out_dir / "final_reward.md"
+    csv, md = out_dir / f"{stem}.csv", out_dir / f"{stem}.md"
     table.to_csv(csv, index=False, float_format="%.4f")
-    md.write_text(to_markdown(table))
+    md.write_text(markdown)
     return [csv, md]
+
+
+def write_tables(table: pd.DataFrame, out_dir) -> list[Path]:
+    return write_csv_and_markdown(table, out_dir, "final_reward", to_markdown(table))
