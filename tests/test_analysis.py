@@ -422,18 +422,9 @@ def test_gif_skipped_with_one_line(small, tmp_path, monkeypatch, capsys):
 
 
 def test_gif_with_the_real_renderer(tmp_path):
-    sim = pytest.importorskip("cpg_lab.sim.simulation")
-    if not hasattr(getattr(sim, "Simulation", None), "render_pose"):
-        pytest.skip("cpg_lab.sim.simulation.Simulation has no render_pose yet")
-    try:
-        from hydra import compose, initialize_config_dir
-        from omegaconf import OmegaConf
-        from cpg_lab.config.schema import register_configs
-        register_configs()
-        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base=None):
-            cfg = compose(config_name="config", overrides=["hand=icub", "object=sphere_small"])
-    except Exception as e:  # the lead's config may still be in progress
-        pytest.skip(f"cannot compose conf/config.yaml: {type(e).__name__}: {e}")
+    from omegaconf import OmegaConf
+    from conftest import compose_config
+    cfg = compose_config(["hand=icub", "object=sphere_small"])
     run = syn.write_run(tmp_path / "run", n_trials=20)
     OmegaConf.save(cfg, run / ".hydra" / "config.yaml", resolve=False)
     r = analysis.load_runs(run, quiet=True)
