@@ -41,19 +41,22 @@ def write_parquet(path: Path, frame: pd.DataFrame) -> None:
     atomic_write_bytes(path, buf.getvalue())
 
 
+def ensure_writable(folder: Path, key: str = "paths.output_dir") -> None:
+    """Create `folder` and write a file in it, or stop with one line naming the config key."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError as err:
+        raise ConfigError(f"{key}={folder} cannot be written ({err.strerror}): "
+                          f"set {key} to a folder you can write") from None
+
+
 class RunFolder:
     def __init__(self, path: Path):
         self.path = Path(path)
 
     def check_writable(self) -> None:
-        try:
-            self.path.mkdir(parents=True, exist_ok=True)
-            probe = self.path / ".write_probe"
-            probe.write_bytes(b"")
-            probe.unlink()
-        except OSError as err:
-            raise ConfigError(f"output folder {self.path} is not writable ({err.strerror}): "
-                              "set paths.output_dir to a folder you can write") from None
+        ensure_writable(self.path, key="the run folder")
 
     @property
     def finished(self) -> bool:

@@ -128,11 +128,6 @@ class Simulation:
         """Back to the start state exactly, contact caches included."""
         self.client.restoreState(self._start_state)
 
-    def joint_angles(self) -> dict[str, float]:
-        c, hand = self.client, self.hand
-        return {name: c.getJointState(hand.body, j)[0] for name, j in hand.joint_index.items()
-                if j in self._movable_pos}
-
     # -- one trial ----------------------------------------------------------------------------
     def run_trial(self, q_des: np.ndarray, record_joints: bool = False) -> TrialRecord:
         """Reset, then track `q_des` (steps × 4, rad, slot order) with the PD law at every sub-step.
