@@ -2,12 +2,16 @@
 # The paper's grid (Tables 3 and 4): both hands × 9 objects × 4 CPGs × seeds 0–2, 5000 trials each,
 # on all cores (joblib). Resumable: run it again and it skips finished runs and continues interrupted
 # ones from their checkpoints. Seed by seed, so that a partial grid already covers every cell.
+# A sweep that fails (one of its runs stopped with an error) is reported and the next one still runs.
 #   scripts/paper_grid.sh            # JOBS=2 by default; PYTHON=.venv/bin/python to choose the interpreter
-set -euo pipefail
+set -uo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
+failed=0
 for seed in ${SEEDS:-0 1 2}; do
   for hand in dlr icub; do
-    "$PY" run.py +experiment=paper_$hand -m seed=$seed hydra/launcher=joblib hydra.launcher.n_jobs=${JOBS:-2}
+    "$PY" run.py +experiment=paper_$hand -m seed=$seed hydra/launcher=joblib hydra.launcher.n_jobs=${JOBS:-2} \
+      || { echo "paper_grid: the $hand sweep of seed $seed failed (see its run.log files); going on" >&2; failed=1; }
   done
 done
+exit $failed
