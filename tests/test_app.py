@@ -227,3 +227,14 @@ def test_progress_bar_on_a_terminal_log_lines_otherwise(tmp_path):
     lines = [ln for ln in res.stderr.splitlines() + res.stdout.splitlines() if "recent reward" in ln]
     assert [ln.split(" - ")[1].split("  ")[0] for ln in lines] == ["trial 4/12", "trial 8/12", "trial 12/12"]
     assert all("ETA" in ln for ln in lines)
+
+
+def test_sweeps_started_in_the_same_second_never_collide(tmp_path):
+    commands = [["-m", "seed=0,1", "trials=3", *FAST], ["-m", "seed=0,1", "trials=3", "cpg=S", *FAST]]
+    procs = [subprocess.Popen(RUN + c, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for c in commands]
+    for p in procs:
+        assert p.wait(timeout=600) == 0, p.stderr.read()[-2000:]
+    folders = run_dirs(tmp_path)
+    assert len(folders) == 4 and len({f.name for f in folders}) == 4
+    assert {json.loads((f / "result.json").read_text())["cpg"] for f in folders} == {"H", "S"}
