@@ -34,6 +34,8 @@ def final_reward_table(runs: Runs) -> pd.DataFrame:
     paper = paper_values.final_rewards()
     paper = paper.assign(cpg=paper["cpg"].map(cpg_key))
     pidx = paper.set_index(["hand", "size", "shape", "cpg"])["final_reward"]
+    # The paper's best per object is over all four of its CPGs, whichever of them were run here.
+    pmax = paper.groupby(["hand", "size", "shape"])["final_reward"].max()
     for hand in [h for h in runs.hands if (r["hand"] == h).any()]:
         h = r[r["hand"] == hand]
         ph = paper_values.paper_hand(hand)
@@ -50,14 +52,14 @@ def final_reward_table(runs: Runs) -> pd.DataFrame:
                     "n": len(vals), "n_unfinished": int((~g["finished"]).sum()),
                     "seeds": " ".join(str(s) for s in sorted(fin["seed"].dropna().tolist())),
                     "paper": float(pidx[key]) if key in pidx.index else np.nan,
+                    "paper_max": float(pmax[key[:3]]) if key[:3] in pmax.index else np.nan,
                 })
-    t = pd.DataFrame(rows, columns=COLUMNS[:-2] + ["paper"])
+    t = pd.DataFrame(rows, columns=COLUMNS[:-2] + ["paper", "paper_max"])
     if t.empty:
         return pd.DataFrame(columns=COLUMNS)
     grp = t.groupby(["hand", "object", *SPLIT_KEYS], sort=False, dropna=False)
     t["best"] = t["mean"].notna() & (t["mean"] == grp["mean"].transform("max"))
-    paper_max = t.groupby(["hand", "object"], sort=False)["paper"].transform("max")
-    t["paper_best"] = t["paper"].notna() & (t["paper"] == paper_max)
+    t["paper_best"] = t["paper"].notna() & (t["paper"] == t["paper_max"])
     return t[COLUMNS]
 
 

@@ -457,3 +457,11 @@ def test_notebook_executes_headless(tmp_path, monkeypatch):
     assert (tmp_path / "nbfigs" / "reward_curves_dlr.pdf").is_file()
     text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
     assert str(small) in text
+
+
+def test_paper_best_is_over_all_four_of_the_papers_cpgs(tmp_path):
+    """Only S and M run: neither is marked as the paper's best where the paper's best is C."""
+    syn.write_sweep(tmp_path, hands=("dlr",), shapes=("sphere",), sizes=("small",), cpgs=("S", "M"),
+                    seeds=(0,), n_trials=20)
+    t = tables.final_reward_table(analysis.load_runs(tmp_path, quiet=True))
+    assert set(t["cpg"]) == {"S", "M"} and not t["paper_best"].any()
