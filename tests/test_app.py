@@ -238,3 +238,20 @@ def test_sweeps_started_in_the_same_second_never_collide(tmp_path):
     folders = run_dirs(tmp_path)
     assert len(folders) == 4 and len({f.name for f in folders}) == 4
     assert {json.loads((f / "result.json").read_text())["cpg"] for f in folders} == {"H", "S"}
+
+
+def test_a_finished_run_keeps_the_config_it_was_made_with(tmp_path):
+    """A default changed after a run finished: the same command skips it, says so, and leaves its
+    .hydra/config.yaml as it was run (Hydra rewrites .hydra/ at every launch; we put it back). The
+    changed default is simulated by an override kept out of the folder's name."""
+    run(["trials=3", *FAST], tmp_path)
+    folder = run_dirs(tmp_path, "runs")[0]
+    made_with = (folder / ".hydra" / "config.yaml").read_text()
+    assert "solver_iterations: 50" in made_with
+    unnamed = "hydra.job.config.override_dirname.exclude_keys=[controller.solver_iterations]"
+    res = run(["trials=3", *FAST, "controller.solver_iterations=20", unnamed], tmp_path)
+    assert run_dirs(tmp_path, "runs") == [folder]
+    assert "finished under another config" in res.stderr + res.stdout
+    assert (folder / ".hydra" / "config.yaml").read_text() == made_with
+    res = run(["trials=3", *FAST, "progress=none"], tmp_path)  # a presentation key: no warning
+    assert "finished under another config" not in res.stderr + res.stdout and "skipped" in res.stderr + res.stdout

@@ -162,13 +162,19 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
     """Run (or resume, or skip if finished) the run whose folder is run_dir. Returns result.json's dict."""
     folder = RunFolder(run_dir)
     folder.check_writable()
+    me = identity(cfg)
     if folder.finished and not cfg.overwrite:
-        log.info("%s is finished (result.json): skipped; overwrite=true re-runs it", run_dir)
+        if folder.restore_first_config(me):
+            log.warning("%s was finished under another config than this command composes now (a default "
+                        "changed?): skipped, and its .hydra/ put back as it was run; overwrite=true re-runs "
+                        "it under today's config", run_dir)
+        else:
+            log.info("%s is finished (result.json): skipped; overwrite=true re-runs it", run_dir)
         return folder.read_result()
     if cfg.overwrite:
         folder.clear()
+    folder.keep_first_config(me)
     exp = Experiment(cfg)
-    me = identity(cfg)
     trials = int(cfg.trials)
     rollout_at = {t % trials for t in cfg.rollout_trials}
     rows: list[dict] = []

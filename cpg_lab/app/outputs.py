@@ -13,6 +13,8 @@ import pandas as pd
 from cpg_lab.config.errors import ConfigError
 
 RESULT = "result.json"
+FIRST_HYDRA = "run_config"  # the .hydra/ files of a run's first start: Hydra rewrites .hydra/ at every launch
+IDENTITY = "identity.yaml"  # in run_config/: the resolved config that decides the run's numbers
 CHECKPOINT = "checkpoint.pkl"
 TRIALS = "trials.parquet"
 ROLLOUTS = "rollouts"
@@ -78,6 +80,32 @@ class RunFolder:
         write_parquet(path, pd.DataFrame(columns))
         return path
 
+    def keep_first_config(self, identity: str) -> None:
+        """When the run starts for the first time (or afresh): copy .hydra/ and the config that decides
+        its numbers into run_config/ (Hydra rewrites .hydra/ at every launch, finished or not)."""
+        first = self.path / FIRST_HYDRA
+        if first.is_dir():
+            return
+        first.mkdir()
+        hydra_dir = self.path / ".hydra"
+        if hydra_dir.is_dir():
+            for f in hydra_dir.iterdir():
+                shutil.copy2(f, first / f.name)
+        atomic_write_bytes(first / IDENTITY, identity.encode())
+
+    def restore_first_config(self, identity: str) -> bool:
+        """For a finished run: put .hydra/ back as the run was made; returns whether the config that
+        decides its numbers differs from `identity` (today's)."""
+        first = self.path / FIRST_HYDRA
+        if not first.is_dir():
+            return False
+        hydra_dir = self.path / ".hydra"
+        for f in first.iterdir():
+            if f.name != IDENTITY and hydra_dir.is_dir():
+                shutil.copy2(f, hydra_dir / f.name)
+        saved = first / IDENTITY
+        return saved.is_file() and saved.read_text() != identity
+
     def save_checkpoint(self, state: dict) -> None:
         atomic_write_bytes(self.path / CHECKPOINT, pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
 
@@ -100,3 +128,4 @@ class RunFolder:
         for name in (RESULT, CHECKPOINT, TRIALS):
             (self.path / name).unlink(missing_ok=True)
         shutil.rmtree(self.path / ROLLOUTS, ignore_errors=True)
+        shutil.rmtree(self.path / FIRST_HYDRA, ignore_errors=True)
