@@ -157,3 +157,15 @@ def grid_legend(fig, axes, max_columns: int = 6, **kwargs) -> int:
         fig.legend(handles, labels, loc="upper right", frameon=False, ncol=min(len(labels), max_columns), **kwargs)
     return len(labels)
 
+
+def finish_grid_panel(ax, empty: bool, bottom: bool, left: bool, ylabel: str = "reward (rad)") -> None:
+    """The common dressing of a panel in an object grid: 'no runs' when empty, axis labels on the
+    outer panels, a light grid."""
+    if empty:
+        ax.text(0.5, 0.5, "no runs", transform=ax.transAxes, ha="center", va="center", color="0.5")
+    if bottom:
+        ax.set_xlabel("trial")
+    if left:
+        ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+

@@ -32,7 +32,8 @@ import pandas as pd
 
 from .. import tables
 from ..loading import SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, split_groups, split_label
-from .common import band_over_seeds, cpg_label, grid_legend, hand_label, object_grid, plt, save, slug
+from .common import (band_over_seeds, cpg_label, finish_grid_panel, grid_legend, hand_label, object_grid, plt,
+                     save, slug)
 from .rewards import smoothed_rewards
 
 LEARNER_COLOURS = {"actor_critic": "tab:red", "cma_es": "tab:blue", "random_search": "0.45"}
@@ -166,14 +167,7 @@ def plot_learner_curves(data: pd.DataFrame, hand, window: int = 50, band: str = 
                     continue
                 ax.fill_between(e["trial"], e["lo"], e["hi"], color=colour, alpha=0.15, linewidth=0)
                 ax.plot(e["trial"], e["mean"], color=colour, ls=style, lw=1.3, label=label)
-            if d.empty:
-                ax.text(0.5, 0.5, "no runs", transform=ax.transAxes, ha="center", va="center",
-                        color="0.5")
-            if r == len(sizes) - 1:
-                ax.set_xlabel("trial")
-            if c == 0:
-                ax.set_ylabel("reward (rad)")
-            ax.grid(alpha=0.3)
+            finish_grid_panel(ax, d.empty, bottom=r == len(sizes) - 1, left=c == 0)
     n_labels = grid_legend(fig, axes, max_columns=4, bbox_to_anchor=(0.995, 0.96), fontsize=8)
     band_txt = "± std" if band == "std" else "min–max"
     fig.suptitle(f"Learners — {hand_label(hand)} (mean over finished seeds, band {band_txt}, moving "

@@ -7,8 +7,8 @@ from __future__ import annotations
 import pandas as pd
 
 from ..loading import SPLIT_KEYS, Runs, split_groups, split_label, varying_split_keys
-from .common import (band_over_seeds, cpg_colour, cpg_label, cpgs_of, grid_legend, hand_label, moving_average,
-                     object_grid, plt)
+from .common import (band_over_seeds, cpg_colour, cpg_label, cpgs_of, finish_grid_panel, grid_legend, hand_label,
+                     moving_average, object_grid, plt)
 
 
 def smoothed_rewards(runs: Runs, window: int = 50, hand=None) -> pd.DataFrame:
@@ -73,14 +73,7 @@ def plot_reward_curves(data: pd.DataFrame, hand, window: int = 50, band: str = "
                     ax.fill_between(e["trial"], e["lo"], e["hi"], color=col, alpha=0.2, linewidth=0)
                     ax.plot(e["trial"], e["mean"], color=col, label=label, lw=1.2,
                             ls=styles[k % len(styles)])
-            if d.empty:
-                ax.text(0.5, 0.5, "no runs", transform=ax.transAxes, ha="center", va="center",
-                        color="0.5")
-            if r == len(sizes) - 1:
-                ax.set_xlabel("trial")
-            if c == 0:
-                ax.set_ylabel("reward (rad)")
-            ax.grid(alpha=0.3)
+            finish_grid_panel(ax, d.empty, bottom=r == len(sizes) - 1, left=c == 0)
     grid_legend(fig, axes)
     band_txt = "± std" if band == "std" else "min–max"
     fig.suptitle(f"Reward during learning — {hand_label(hand)} "
