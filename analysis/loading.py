@@ -34,6 +34,7 @@ OPPOSITION_DEFAULT = "active"   # cpg_lab/config/schema.py ThumbConfig.oppositio
 # add a key; ``split_groups`` orders the levels, ``split_label`` names them.
 SPLIT_KEYS = ("learner", "hand_scale", "opposition")
 LEARNER_ORDER = ("actor_critic", "cma_es", "random_search")
+ROWS_COLUMN = "trials_in_row"     # downsampled trials (analysis/downsample.py): trials per row
 CURRICULUM_OBJECT = "curriculum"   # the ``object`` key of a run trained across objects (+ ``held_out``)
 
 
@@ -196,13 +197,34 @@ def split_label(levels: dict, keys=SPLIT_KEYS) -> str:
     return ", ".join(out)
 
 
-def final_reward(rewards: np.ndarray, fraction: float = FINAL_FRACTION) -> float:
-    """Mean reward over the last ``fraction`` of the trials (at least one trial)."""
+def final_reward(rewards: np.ndarray, fraction: float = FINAL_FRACTION, trials_in_row=None) -> float:
+    """Mean reward over the last ``fraction`` of the trials (at least one trial).
+
+    ``trials_in_row``: for downsampled trials (analysis/downsample.py), how many trials each row's
+    mean stands for; the last rows are weighted by it, the oldest of them cut to make up exactly
+    ``ceil(fraction × trials)`` trials."""
     n = len(rewards)
     if n == 0:
         return float("nan")
-    k = max(1, math.ceil(fraction * n))
-    return float(np.mean(rewards[-k:]))
+    if trials_in_row is None:
+        k = max(1, math.ceil(fraction * n))
+        return float(np.mean(rewards[-k:]))
+    w = np.asarray(trials_in_row, dtype=float)[::-1]
+    k = max(1.0, math.ceil(fraction * w.sum()))
+    taken = np.clip(k - (np.cumsum(w) - w), 0.0, w)   # trials taken from each row, newest first
+    return float(np.dot(np.asarray(rewards, dtype=float)[::-1], taken) / taken.sum())
+
+
+def trials_per_row(trials: pd.DataFrame) -> np.ndarray | None:
+    """``trials_in_row`` of downsampled trials (analysis/downsample.py), None for a run's own."""
+    return trials[ROWS_COLUMN].to_numpy() if ROWS_COLUMN in trials.columns else None
+
+
+def rows_for_window(trials: pd.DataFrame, window: int) -> int:
+    """A moving-average window of ``window`` trials in rows of ``trials`` (downsampled or not)."""
+    w = trials_per_row(trials)
+    per_row = float(np.median(w)) if w is not None and len(w) else 1.0
+    return max(1, int(round(window / per_row)))
 
 
 @dataclass
@@ -360,8 +382,9 @@ def _read_run(d: Path):
             result = None  # a broken mark is not a finished run
     info["finished"] = isinstance(result, dict)
     info["result"] = result if isinstance(result, dict) else {}
-    info["n_trials"] = len(trials)
-    info["final_reward"] = final_reward(trials["reward"].to_numpy(dtype=float))
+    rows = trials_per_row(trials)
+    info["n_trials"] = len(trials) if rows is None else int(rows.sum())
+    info["final_reward"] = final_reward(trials["reward"].to_numpy(dtype=float), trials_in_row=rows)
     info["n_rollouts"] = len(rollout_files(d))
     return info, trials, OmegaConf.to_container(cfg, resolve=False)
 

@@ -4,12 +4,13 @@
 # ones from their checkpoints. Seed by seed, so that a partial grid already covers every cell.
 # A sweep that fails (one of its runs stopped with an error) is reported and the next one still runs.
 #   scripts/paper_grid.sh            # JOBS=2 by default; PYTHON=.venv/bin/python to choose the interpreter
+#   SEEDS=0 HANDS=icub scripts/paper_grid.sh   # a part of the grid
 set -uo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
 failed=0
 for seed in ${SEEDS:-0 1 2}; do
-  for hand in dlr icub; do
+  for hand in ${HANDS:-dlr icub}; do
     "$PY" run.py +experiment=paper_$hand -m seed=$seed hydra/launcher=joblib hydra.launcher.n_jobs=${JOBS:-2} \
       || { echo "paper_grid: the $hand sweep of seed $seed failed (see its run.log files); going on" >&2; failed=1; }
   done

@@ -465,3 +465,28 @@ def test_paper_best_is_over_all_four_of_the_papers_cpgs(tmp_path):
                     seeds=(0,), n_trials=20)
     t = tables.final_reward_table(analysis.load_runs(tmp_path, quiet=True))
     assert set(t["cpg"]) == {"S", "M"} and not t["paper_best"].any()
+
+
+def test_downsampled_trials_keep_the_final_reward_and_the_evaluations():
+    from analysis.downsample import downsample_trials
+    from analysis.loading import final_reward, rows_for_window
+    rng = np.random.default_rng(3)
+    n = 5000
+    t = pd.DataFrame({"trial": np.arange(n), "reward": rng.gamma(2.0, 3.0, n),
+                      "reward_eval": np.where(np.arange(n) % 500 == 499, rng.normal(size=n), np.nan)})
+    d = downsample_trials(t, 25)
+    assert len(d) == 200 and (d["trials_in_row"] == 25).all() and d["trial"].tolist() == list(range(0, n, 25))
+    exact = final_reward(t["reward"].to_numpy())                        # last 250 trials
+    assert final_reward(d["reward"].to_numpy(), trials_in_row=d["trials_in_row"]) == pytest.approx(exact, rel=1e-12)
+    evals = d["reward_eval"].dropna().to_numpy()                        # one evaluation per 20 rows
+    assert evals == pytest.approx(t["reward_eval"].dropna().to_numpy()) and d["reward_eval"].isna().sum() == 190
+    # binning binned rows is binning once; a ragged last bin is weighted by its trials
+    assert downsample_trials(d, 4)["reward"].to_numpy() == pytest.approx(downsample_trials(t, 100)["reward"].to_numpy())
+    r = downsample_trials(t.iloc[:4990], 30)
+    assert r["trials_in_row"].iloc[-1] == 10 and r["trials_in_row"].sum() == 4990
+    cut = final_reward(r["reward"].to_numpy(), trials_in_row=r["trials_in_row"])  # last 250 = 10 + 8×30 rows
+    rows = r["reward"].to_numpy()
+    assert cut == pytest.approx((rows[-1] * 10 + rows[-9:-1].sum() * 30) / 250, rel=1e-12)
+    assert rows_for_window(d, 50) == 2 and rows_for_window(t, 50) == 50
+    with pytest.raises(ValueError, match="every"):
+        downsample_trials(t, 0)

@@ -5,6 +5,7 @@ import json
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -96,3 +97,37 @@ def test_notebook_executes_on_real_outputs(smoke, tmp_path, monkeypatch):
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.get("output_type") == "error"]
     assert not errors
     assert (tmp_path / "final_reward.csv").is_file() and (tmp_path / "reward_curves_icub.png").is_file()
+
+
+def test_reference_copies_are_small_finished_and_read_like_runs(smoke, tmp_path):
+    from analysis.downsample import downsample_runs
+    ref = tmp_path / "ref"
+    copied, unfinished = downsample_runs([smoke], ref, every=3)
+    assert len(copied) == 8 and [d.name for d in unfinished] == ["cpg=H,object=cube_large,seed=2"]
+    runs = analysis.load_runs(ref, quiet=True)
+    assert len(runs.runs) == 8 and runs.runs["finished"].all() and set(runs.runs["n_trials"]) == {6}
+    assert set(runs.trials.groupby("run").size()) == {2}          # 6 trials in rows of 3
+    orig = analysis.load_runs(smoke, quiet=True).runs.set_index("run")
+    for _, r in runs.runs.iterrows():
+        src = smoke / Path(r["path"]).name
+        assert Path(r["path"]) == ref / "smoke" / src.name
+        assert r["result.final_reward"] == json.loads((src / "result.json").read_text())["final_reward"]
+        t = pd.read_parquet(src / "trials.parquet")
+        assert runs.trials.loc[runs.trials["run"] == r["run"], "reward"].tolist() == pytest.approx(
+            [t["reward"][:3].mean(), t["reward"][3:].mean()])
+        last = max((src / "rollouts").glob("*.parquet"))
+        kept = list((Path(r["path"]) / "rollouts").glob("*.parquet"))
+        assert [f.name for f in kept] == [last.name]
+        assert pd.read_parquet(kept[0])["q.FE_I"].to_numpy() == pytest.approx(
+            pd.read_parquet(last)["q.FE_I"].to_numpy(), rel=1e-6, abs=1e-7)
+    assert len(orig) == 9
+    done = analysis.draw_all(runs, tmp_path / "fig", window=3, quiet=True, gif=False)
+    assert {"reward_curves_icub", "contacts_icub_sphere_small", "gates_icub_sphere_small"} <= set(done)
+    size = lambda p: sum(f.stat().st_size for f in p.rglob("*") if f.is_file())
+    assert size(ref) < size(smoke) / 2
+
+
+def test_downsample_cli_refuses_a_missing_folder(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "analysis.downsample", str(tmp_path / "nope"), "--to", str(tmp_path)],
+                         cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2 and "no such folder" in res.stderr and len(res.stderr.strip().splitlines()) == 1

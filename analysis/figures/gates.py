@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from ..loading import Runs
+from ..loading import Runs, rows_for_window
 from .common import GATE_COLOURS, hand_label, moving_average, plt
 
 GATES = ("C", "M", "S")
@@ -21,14 +21,15 @@ def gate_data(runs: Runs, hand, obj, window: int = 50) -> pd.DataFrame:
         if not any(c in g.columns and g[c].notna().any() for c in gcols):
             continue
         info = runs.run_info(run)
-        rs = moving_average(g["reward"].to_numpy(), window)
+        rows = rows_for_window(g, window)
+        rs = moving_average(g["reward"].to_numpy(), rows)
         for gate, c in zip(GATES, gcols):
             if c not in g.columns or g[c].isna().all():
                 continue
             parts.append(pd.DataFrame({
                 "run": run, "seed": info["seed"], "cpg": info["cpg"], "finished": info["finished"],
                 "trial": g["trial"].to_numpy(), "gate": gate,
-                "value": moving_average(g[c].to_numpy(), window), "reward_smooth": rs,
+                "value": moving_average(g[c].to_numpy(), rows), "reward_smooth": rs,
                 "size": info["size"], "shape": info["shape"]}))
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(
         columns=["run", "seed", "cpg", "finished", "trial", "gate", "value", "reward_smooth",

@@ -31,7 +31,8 @@ import numpy as np
 import pandas as pd
 
 from .. import tables
-from ..loading import SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, split_groups, split_label
+from ..loading import (SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, split_groups, split_label,
+                       trials_per_row)
 from .common import (band_over_seeds, cpg_label, finish_grid_panel, grid_legend, hand_label, object_grid, plt,
                      save, slug)
 from .rewards import smoothed_rewards
@@ -106,7 +107,8 @@ def learner_table(runs: Runs, hands=None) -> pd.DataFrame:
     eq = equal_trials(runs).set_index("run")["trials"]
     cut = {}
     for run, g in runs.trials[runs.trials["run"].isin(eq.index)].groupby("run", observed=True):
-        cut[run] = final_reward(g["reward"].to_numpy(dtype=float)[: int(eq[run])])
+        g = g[g["trial"] < int(eq[run])]
+        cut[run] = final_reward(g["reward"].to_numpy(dtype=float), trials_in_row=trials_per_row(g))
     r = r.assign(final_reward=[cut.get(run, fr) for run, fr in zip(r["run"], r["final_reward"])])
     t = tables.final_reward_table(replace(runs, runs=r, _rollouts=None, _rollout_cache={}))
     tr = equal_trials(runs).groupby(GROUP, dropna=False)["trials"].first()

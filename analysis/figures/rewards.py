@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from ..loading import SPLIT_KEYS, Runs, split_groups, split_label, varying_split_keys
+from ..loading import SPLIT_KEYS, Runs, rows_for_window, split_groups, split_label, varying_split_keys
 from .common import (band_over_seeds, cpg_colour, cpg_label, cpgs_of, finish_grid_panel, grid_legend, hand_label,
                      moving_average, object_grid, plt)
 
@@ -20,7 +20,7 @@ def smoothed_rewards(runs: Runs, window: int = 50, hand=None) -> pd.DataFrame:
     for run, g in t.groupby("run", observed=True, sort=False):
         parts.append(pd.DataFrame({
             "run": run, "trial": g["trial"].to_numpy(),
-            "reward_smooth": moving_average(g["reward"].to_numpy(), window)}))
+            "reward_smooth": moving_average(g["reward"].to_numpy(), rows_for_window(g, window))}))
     if not parts:
         return pd.DataFrame(columns=["run", "trial", "reward_smooth"])
     out = pd.concat(parts, ignore_index=True)

@@ -1,0 +1,130 @@
+"""Small copies of finished runs, for committing under analysis/reference/ (issue 6).
+
+A 5000-trial run folder holds ~1.2 MB of trials plus its checkpoint and rollouts; the paper grid is
+216 of them. The reference copy of a run keeps what the figures and tables need and is read by
+``load_runs`` like any run folder:
+
+- ``trials.parquet`` in bins of ``every`` consecutive trials: the mean of every numeric column
+  (NaN-aware: ``reward_eval`` exists only on evaluation trials), ``trial`` = the bin's first trial and
+  ``trials_in_row`` = how many trials the row stands for. The final reward (mean of the last 5% of
+  trials) is kept exactly when ``every`` divides the last 5% (25 does for 5000 trials), and
+  ``load_runs`` weights rows by ``trials_in_row`` in any case;
+- the last rollout (or the ones asked for), float columns stored as float32;
+- ``result.json`` with ``downsampled_every`` added, ``.hydra/config.yaml`` and ``overrides.yaml``.
+
+Unfinished runs are not copied (a reference result is a finished one).
+
+    python -m analysis.downsample outputs/multirun/paper_icub --to analysis/reference/paper_grid
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from .loading import ROWS_COLUMN, find_run_dirs, rollout_files
+
+PARQUET = {"compression": "zstd"}
+
+
+def downsample_trials(trials: pd.DataFrame, every: int) -> pd.DataFrame:
+    """Bins of ``every`` consecutive trials: numeric means (NaN-aware), first value otherwise."""
+    if every < 1:
+        raise ValueError(f"every must be >= 1, got {every}")
+    t = trials.sort_values("trial", kind="stable").reset_index(drop=True)
+    weights = t[ROWS_COLUMN].to_numpy() if ROWS_COLUMN in t else np.ones(len(t), dtype=np.int64)
+    b = np.arange(len(t)) // every
+    numeric = [c for c in t.columns if c not in ("trial", ROWS_COLUMN) and pd.api.types.is_numeric_dtype(t[c])]
+    other = [c for c in t.columns if c not in ("trial", ROWS_COLUMN, *numeric)]
+    g = t.groupby(b, sort=True)
+    out = pd.DataFrame({"trial": g["trial"].first().to_numpy(),
+                        ROWS_COLUMN: pd.Series(weights).groupby(b).sum().to_numpy()})
+    for c in numeric:
+        x = t[c].to_numpy(dtype=float)
+        w = np.where(np.isnan(x), 0.0, weights)
+        num = pd.Series(np.nan_to_num(x) * w).groupby(b).sum().to_numpy()
+        den = pd.Series(w).groupby(b).sum().to_numpy()
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out[c] = np.where(den > 0, num / np.where(den > 0, den, 1), np.nan)
+    for c in other:
+        out[c] = g[c].first().to_numpy()
+    return out
+
+
+def _float32(df: pd.DataFrame) -> pd.DataFrame:
+    return df.astype({c: np.float32 for c in df.columns if df[c].dtype == np.float64})
+
+
+def _write_parquet(df: pd.DataFrame, path: Path) -> None:
+    pq.write_table(pa.Table.from_pandas(df, preserve_index=False), path, **PARQUET)
+
+
+def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last") -> bool:
+    """Copy one finished run folder small; False (nothing written) if it is unfinished."""
+    try:
+        result = json.loads((src / "result.json").read_text())
+    except (OSError, ValueError):
+        return False
+    if (dest / "result.json").is_file():
+        shutil.rmtree(dest)
+    (dest / ".hydra").mkdir(parents=True, exist_ok=True)
+    for name in ("config.yaml", "overrides.yaml"):
+        if (src / ".hydra" / name).is_file():
+            shutil.copyfile(src / ".hydra" / name, dest / ".hydra" / name)
+    trials = pq.read_table(src / "trials.parquet").to_pandas()
+    _write_parquet(downsample_trials(trials, every), dest / "trials.parquet")
+    files = rollout_files(src)
+    keep = {"last": files[-1:], "all": files, "none": []}[rollouts]
+    if keep:
+        (dest / "rollouts").mkdir(exist_ok=True)
+    for _, f in keep:
+        _write_parquet(_float32(pq.read_table(f).to_pandas()), dest / "rollouts" / f.name)
+    tmp = dest / "result.json.tmp"
+    tmp.write_text(json.dumps({**result, "downsampled_every": every}, indent=2))
+    os.replace(tmp, dest / "result.json")   # written last: the copy is complete once it exists
+    return True
+
+
+def downsample_runs(paths, to, every: int = 25, rollouts: str = "last") -> tuple[list[Path], list[Path]]:
+    """Every finished run under ``paths`` into ``to``, keeping the path below each given folder
+    (e.g. ``paper_icub/cpg=C,object=cube_large,seed=0``). -> (copied, left out as unfinished)."""
+    to = Path(to)
+    copied, unfinished = [], []
+    for p in map(Path, paths):
+        for d in find_run_dirs([p]):
+            rel = Path(p.name) / d.relative_to(p) if d != p else Path(p.name)
+            (copied if downsample_run(d, to / rel, every, rollouts) else unfinished).append(d)
+    return copied, unfinished
+
+
+def main(argv=None) -> int:
+    a = argparse.ArgumentParser(prog="python -m analysis.downsample", description=__doc__.split("\n")[0])
+    a.add_argument("paths", nargs="+", help="run or sweep folders (e.g. outputs/multirun/paper_icub)")
+    a.add_argument("--to", required=True, help="destination (e.g. analysis/reference/paper_grid)")
+    a.add_argument("--every", type=int, default=25, help="trials per row (25)")
+    a.add_argument("--rollouts", choices=("last", "all", "none"), default="last")
+    args = a.parse_args(argv)
+    missing = [p for p in args.paths if not Path(p).is_dir()]
+    if missing:
+        print(f"error: no such folder: {', '.join(missing)}", file=sys.stderr)
+        return 2
+    if args.every < 1:
+        print(f"error: --every must be >= 1, got {args.every}", file=sys.stderr)
+        return 2
+    copied, unfinished = downsample_runs(args.paths, args.to, args.every, args.rollouts)
+    print(f"downsample: {len(copied)} finished run(s) copied to {args.to} (every {args.every} trials)"
+          + (f"; {len(unfinished)} unfinished left out: {', '.join(map(str, unfinished))}" if unfinished else ""))
+    return 0 if copied or unfinished else 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
