@@ -10,11 +10,14 @@ A 5000-trial run folder holds ~1.2 MB of trials plus its checkpoint and rollouts
   trials) is kept exactly when ``every`` divides the last 5% (25 does for 5000 trials), and
   ``load_runs`` weights rows by ``trials_in_row`` in any case;
 - the last rollout (or the ones asked for), float columns stored as float32;
-- ``result.json`` with ``downsampled_every`` added, ``.hydra/config.yaml`` and ``overrides.yaml``.
+- ``result.json`` with ``downsampled_every`` added, ``.hydra/config.yaml`` and ``overrides.yaml``,
+  and ``run_config/`` without hydra.yaml (so that run.py, skipping a restored copy, still checks it
+  against today's config).
 
 Unfinished runs are not copied (a reference result is a finished one).
 
     python -m analysis.downsample outputs/multirun/paper_icub --to analysis/reference/paper_grid
+    python -m analysis.downsample --restore analysis/reference/paper_grid --to outputs/multirun
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from .loading import ROWS_COLUMN, find_run_dirs, rollout_files
+
+FIRST_CONFIG = "run_config"   # cpg_lab/app/outputs.py FIRST_HYDRA: the config a run was first started with
 
 PARQUET = {"compression": "zstd"}
 
@@ -74,12 +79,26 @@ def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last
         result = json.loads((src / "result.json").read_text())
     except (OSError, ValueError):
         return False
-    if (dest / "result.json").is_file():
+    if "downsampled_every" in result:          # already a copy (restored into outputs/): as it is
+        if not (dest / "result.json").is_file():
+            shutil.copytree(src, dest, dirs_exist_ok=True)
+        return True
+    try:
+        if json.loads((dest / "result.json").read_text()) == {**result, "downsampled_every": every}:
+            return True                        # copied before, from this very run
+    except (OSError, ValueError):
+        pass
+    if dest.exists():
         shutil.rmtree(dest)
     (dest / ".hydra").mkdir(parents=True, exist_ok=True)
     for name in ("config.yaml", "overrides.yaml"):
         if (src / ".hydra" / name).is_file():
             shutil.copyfile(src / ".hydra" / name, dest / ".hydra" / name)
+    if (src / FIRST_CONFIG).is_dir():   # what run.py compares a finished run against when it skips it
+        (dest / FIRST_CONFIG).mkdir(exist_ok=True)
+        for name in ("config.yaml", "overrides.yaml", "identity.yaml"):
+            if (src / FIRST_CONFIG / name).is_file():
+                shutil.copyfile(src / FIRST_CONFIG / name, dest / FIRST_CONFIG / name)
     trials = pq.read_table(src / "trials.parquet").to_pandas()
     _write_parquet(downsample_trials(trials, every), dest / "trials.parquet")
     files = rollout_files(src)
@@ -106,12 +125,29 @@ def downsample_runs(paths, to, every: int = 25, rollouts: str = "last") -> tuple
     return copied, unfinished
 
 
+def restore_runs(reference, outputs) -> list[Path]:
+    """Copy each finished reference copy under ``reference`` to the same place under ``outputs``
+    where no run folder is yet, so that re-running its sweep skips it (run.py skips any folder with a
+    result.json) instead of computing it again — what lets the paper grid span sessions on machines
+    whose outputs/ do not survive. Existing run folders are never touched. -> the folders written."""
+    reference, outputs = Path(reference), Path(outputs)
+    written = []
+    for d in find_run_dirs([reference]):
+        target = outputs / d.relative_to(reference)
+        if (d / "result.json").is_file() and not target.exists():
+            shutil.copytree(d, target)
+            written.append(target)
+    return written
+
+
 def main(argv=None) -> int:
     a = argparse.ArgumentParser(prog="python -m analysis.downsample", description=__doc__.split("\n")[0])
     a.add_argument("paths", nargs="+", help="run or sweep folders (e.g. outputs/multirun/paper_icub)")
     a.add_argument("--to", required=True, help="destination (e.g. analysis/reference/paper_grid)")
     a.add_argument("--every", type=int, default=25, help="trials per row (25)")
     a.add_argument("--rollouts", choices=("last", "all", "none"), default="last")
+    a.add_argument("--restore", action="store_true",
+                   help="the other way: copy reference copies in PATHS into --to where no run folder is yet")
     args = a.parse_args(argv)
     missing = [p for p in args.paths if not Path(p).is_dir()]
     if missing:
@@ -120,6 +156,10 @@ def main(argv=None) -> int:
     if args.every < 1:
         print(f"error: --every must be >= 1, got {args.every}", file=sys.stderr)
         return 2
+    if args.restore:
+        written = [w for p in args.paths for w in restore_runs(p, args.to)]
+        print(f"downsample: {len(written)} reference run(s) restored into {args.to}")
+        return 0
     copied, unfinished = downsample_runs(args.paths, args.to, args.every, args.rollouts)
     print(f"downsample: {len(copied)} finished run(s) copied to {args.to} (every {args.every} trials)"
           + (f"; {len(unfinished)} unfinished left out: {', '.join(map(str, unfinished))}" if unfinished else ""))

@@ -131,3 +131,34 @@ def test_downsample_cli_refuses_a_missing_folder(tmp_path):
     res = subprocess.run([sys.executable, "-m", "analysis.downsample", str(tmp_path / "nope"), "--to", str(tmp_path)],
                          cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert res.returncode == 2 and "no such folder" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_a_sweep_skips_runs_restored_from_reference_copies(smoke, tmp_path):
+    from analysis.downsample import downsample_runs, restore_runs
+    ref, cwd = tmp_path / "ref", tmp_path / "fresh"
+    downsample_runs([smoke], ref, every=3)
+    (cwd / "outputs" / "multirun" / "smoke" / "cpg=S,object=sphere_small,seed=0").mkdir(parents=True)
+    written = restore_runs(ref, cwd / "outputs" / "multirun")
+    assert len(written) == 7                                   # 8 copies; an existing folder is not touched
+    kept = {p: p.read_bytes() for w in written for p in (w / "result.json", w / "trials.parquet")}
+    res = subprocess.run([sys.executable, str(ROOT / "run.py"), "+experiment=smoke", "-m", "seed=0"],
+                         cwd=cwd, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    log = res.stdout + res.stderr
+    assert log.count("is finished (result.json): skipped") == 3 and "another config" not in log
+    assert all(p.read_bytes() == b for p, b in kept.items())
+    computed = cwd / "outputs" / "multirun" / "smoke" / "cpg=S,object=sphere_small,seed=0"
+    assert json.loads((computed / "result.json").read_text())["final_reward"] == \
+        json.loads((smoke / computed.name / "result.json").read_text())["final_reward"]
+
+
+def test_copying_again_leaves_copies_and_copies_of_copies_alone(smoke, tmp_path):
+    from analysis.downsample import downsample_runs
+    ref, again = tmp_path / "ref", tmp_path / "again"
+    downsample_runs([smoke], ref, every=3)
+    stamp = {p: p.stat().st_mtime_ns for p in ref.rglob("trials.parquet")}
+    downsample_runs([smoke], ref, every=3)                      # the same runs: nothing rewritten
+    assert {p: p.stat().st_mtime_ns for p in ref.rglob("trials.parquet")} == stamp
+    downsample_runs([ref / "smoke"], again, every=3)            # copies are not binned twice
+    a = analysis.load_runs(again, quiet=True)
+    assert set(a.runs["n_trials"]) == {6} and set(a.trials.groupby("run").size()) == {2}

@@ -95,7 +95,8 @@ def test_same_config_and_seed_give_identical_trials(tmp_path):
 
 @pytest.mark.parametrize("launcher", ["joblib", "submitit_local"])
 def test_parallel_launchers_match_the_basic_one(tmp_path, launcher):
-    args = ["cpg=S", "-m", "seed=0,1", "trials=10", *FAST]
+    # jobs of a few seconds: long against the jitter of starting two processes on a loaded machine
+    args = ["cpg=S", "-m", "seed=0,1", "trials=80", *FAST]
     (tmp_path / "basic").mkdir()
     (tmp_path / launcher).mkdir()
     run(args, tmp_path / "basic")
