@@ -9,7 +9,8 @@ A 5000-trial run folder holds ~1.2 MB of trials plus its checkpoint and rollouts
   ``trials_in_row`` = how many trials the row stands for. The final reward (mean of the last 5% of
   trials) is kept exactly when ``every`` divides the last 5% (25 does for 5000 trials), and
   ``load_runs`` weights rows by ``trials_in_row`` in any case;
-- the last rollout (or the ones asked for), float columns stored as float32;
+- the last rollout (or the ones asked for); floats, here and in the trials, stored as float32
+  (7 significant digits: the exact final reward stays in result.json);
 - ``result.json`` with ``downsampled_every`` added, ``.hydra/config.yaml`` and ``overrides.yaml``,
   and ``run_config/`` without hydra.yaml (so that run.py, skipping a restored copy, still checks it
   against today's config).
@@ -100,7 +101,7 @@ def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last
             if (src / FIRST_CONFIG / name).is_file():
                 shutil.copyfile(src / FIRST_CONFIG / name, dest / FIRST_CONFIG / name)
     trials = pq.read_table(src / "trials.parquet").to_pandas()
-    _write_parquet(downsample_trials(trials, every), dest / "trials.parquet")
+    _write_parquet(_float32(downsample_trials(trials, every)), dest / "trials.parquet")
     files = rollout_files(src)
     keep = {"last": files[-1:], "all": files, "none": []}[rollouts]
     if keep:
