@@ -1,7 +1,7 @@
 """Write synthetic run folders exactly per docs/architecture.md "Outputs".
 
-Used by tests/test_analysis.py, benchmarks/bench_analysis.py and to regenerate
-analysis/reference (``python tests/synthetic_runs.py analysis/reference --reference``).
+Used by tests/test_analysis.py and benchmarks/bench_analysis.py (``python tests/synthetic_runs.py
+OUT_DIR`` writes a sweep). analysis/reference holds real runs, not these.
 
 The numbers are made up (learning curves that rise towards the paper's final rewards,
 oscillator-like rollouts around the object) but every file, column name and config key is
@@ -243,29 +243,8 @@ def write_sweep(root, hands=("icub",), shapes=SHAPES, sizes=tuple(SIZES_M), cpgs
     return paths
 
 
-def write_reference(root) -> None:
-    """The small synthetic set in analysis/reference (the notebook's default input): the iCub
-    3×3 grid × 4 CPGs (one seed, 100 trials; rollouts only for the small sphere), a second and an
-    unfinished third seed of the small sphere, and the DLR spheres with CPG-H (for Table 5)."""
-    root = Path(root)
-    write_sweep(root / "icub_grid", hands=("icub",), seeds=(0,), n_trials=100, rollout_trials=[])
-    for job in range(len(CPGS)):   # jobs 0-3: the small sphere with S, M, C, H
-        (root / "icub_grid" / str(job) / "rollouts").mkdir(exist_ok=True)
-        make_rollout("icub", "sphere", "small", np.random.default_rng(job)).to_parquet(
-            root / "icub_grid" / str(job) / "rollouts" / "trial_000099.parquet", index=False)
-    write_run(root / "icub_small_sphere_seeds" / "0", "icub", "sphere", "small", "H", 1, 100,
-              rollout_trials=[99])
-    write_run(root / "icub_small_sphere_seeds" / "1", "icub", "sphere", "small", "H", 2, 100,
-              rollout_trials=[], finished=False)
-    write_sweep(root / "dlr_spheres", hands=("dlr",), shapes=("sphere",), seeds=(0,), cpgs=("H",),
-                n_trials=100, rollout_trials=[99])
-
-
 if __name__ == "__main__":
     if len(sys.argv) < 2:
-        sys.exit("usage: python tests/synthetic_runs.py OUT_DIR [--reference]")
-    if "--reference" in sys.argv:
-        write_reference(sys.argv[1])
-    else:
-        write_sweep(sys.argv[1])
+        sys.exit("usage: python tests/synthetic_runs.py OUT_DIR")
+    write_sweep(sys.argv[1])
     print(f"wrote synthetic runs under {sys.argv[1]}")
