@@ -1,0 +1,4 @@
+- object=sphere_small
+- cpg=S
+- seed=0
+- +experiment=paper_dlr

@@ -1,0 +1,4 @@
+- object=sphere_medium
+- cpg=C
+- seed=0
+- +experiment=paper_icub

@@ -1,0 +1,4 @@
+- object=cylinder_large
+- cpg=H
+- seed=0
+- +experiment=paper_icub

@@ -1,0 +1,4 @@
+- object=sphere_medium
+- cpg=H
+- seed=0
+- +experiment=paper_icub

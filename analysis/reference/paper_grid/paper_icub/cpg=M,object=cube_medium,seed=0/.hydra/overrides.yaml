@@ -1,0 +1,4 @@
+- object=cube_medium
+- cpg=M
+- seed=0
+- +experiment=paper_icub

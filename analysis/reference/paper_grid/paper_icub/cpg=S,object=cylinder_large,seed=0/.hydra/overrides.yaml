@@ -1,0 +1,4 @@
+- object=cylinder_large
+- cpg=S
+- seed=0
+- +experiment=paper_icub

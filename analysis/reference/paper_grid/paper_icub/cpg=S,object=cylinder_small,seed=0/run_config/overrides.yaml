@@ -1,0 +1,4 @@
+- object=cylinder_small
+- cpg=S
+- seed=0
+- +experiment=paper_icub

@@ -1,0 +1,4 @@
+- object=sphere_medium
+- cpg=S
+- seed=0
+- +experiment=paper_icub
