@@ -1,0 +1,4 @@
+- object=cube_large
+- cpg=M
+- seed=0
+- +experiment=paper_icub

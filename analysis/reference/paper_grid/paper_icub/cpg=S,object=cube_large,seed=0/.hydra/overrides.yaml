@@ -1,0 +1,4 @@
+- object=cube_large
+- cpg=S
+- seed=0
+- +experiment=paper_icub
