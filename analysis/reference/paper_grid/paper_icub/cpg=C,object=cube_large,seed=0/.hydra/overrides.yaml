@@ -1,0 +1,4 @@
+- object=cube_large
+- cpg=C
+- seed=0
+- +experiment=paper_icub
