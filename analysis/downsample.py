@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import shutil
 import sys
 from pathlib import Path
@@ -35,9 +34,9 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .loading import ROWS_COLUMN, find_run_dirs, rollout_files
+from cpg_lab.app.outputs import FIRST_HYDRA, IDENTITY, RESULT, atomic_write_bytes
 
-FIRST_CONFIG = "run_config"   # cpg_lab/app/outputs.py FIRST_HYDRA: the config a run was first started with
+from .loading import ROWS_COLUMN, find_run_dirs, rollout_files
 
 PARQUET = {"compression": "zstd"}
 
@@ -77,15 +76,15 @@ def _write_parquet(df: pd.DataFrame, path: Path) -> None:
 def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last") -> bool:
     """Copy one finished run folder small; False (nothing written) if it is unfinished."""
     try:
-        result = json.loads((src / "result.json").read_text())
+        result = json.loads((src / RESULT).read_text())
     except (OSError, ValueError):
         return False
     if "downsampled_every" in result:          # already a copy (restored into outputs/): as it is
-        if not (dest / "result.json").is_file():
+        if not (dest / RESULT).is_file():
             shutil.copytree(src, dest, dirs_exist_ok=True)
         return True
     try:
-        if json.loads((dest / "result.json").read_text()) == {**result, "downsampled_every": every}:
+        if json.loads((dest / RESULT).read_text()) == {**result, "downsampled_every": every}:
             return True                        # copied before, from this very run
     except (OSError, ValueError):
         pass
@@ -95,11 +94,11 @@ def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last
     for name in ("config.yaml", "overrides.yaml"):
         if (src / ".hydra" / name).is_file():
             shutil.copyfile(src / ".hydra" / name, dest / ".hydra" / name)
-    if (src / FIRST_CONFIG).is_dir():   # what run.py compares a finished run against when it skips it
-        (dest / FIRST_CONFIG).mkdir(exist_ok=True)
-        for name in ("config.yaml", "overrides.yaml", "identity.yaml"):
-            if (src / FIRST_CONFIG / name).is_file():
-                shutil.copyfile(src / FIRST_CONFIG / name, dest / FIRST_CONFIG / name)
+    if (src / FIRST_HYDRA).is_dir():   # what run.py compares a finished run against when it skips it
+        (dest / FIRST_HYDRA).mkdir(exist_ok=True)
+        for name in ("config.yaml", "overrides.yaml", IDENTITY):
+            if (src / FIRST_HYDRA / name).is_file():
+                shutil.copyfile(src / FIRST_HYDRA / name, dest / FIRST_HYDRA / name)
     trials = pq.read_table(src / "trials.parquet").to_pandas()
     _write_parquet(_float32(downsample_trials(trials, every)), dest / "trials.parquet")
     files = rollout_files(src)
@@ -108,9 +107,8 @@ def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last
         (dest / "rollouts").mkdir(exist_ok=True)
     for _, f in keep:
         _write_parquet(_float32(pq.read_table(f).to_pandas()), dest / "rollouts" / f.name)
-    tmp = dest / "result.json.tmp"
-    tmp.write_text(json.dumps({**result, "downsampled_every": every}, indent=2))
-    os.replace(tmp, dest / "result.json")   # written last: the copy is complete once it exists
+    # written last: the copy is complete once it exists
+    atomic_write_bytes(dest / RESULT, json.dumps({**result, "downsampled_every": every}, indent=2).encode())
     return True
 
 
@@ -135,7 +133,7 @@ def restore_runs(reference, outputs) -> list[Path]:
     written = []
     for d in find_run_dirs([reference]):
         target = outputs / d.relative_to(reference)
-        if (d / "result.json").is_file() and not target.exists():
+        if (d / RESULT).is_file() and not target.exists():
             shutil.copytree(d, target)
             written.append(target)
     return written
