@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -162,3 +163,33 @@ def test_copying_again_leaves_copies_and_copies_of_copies_alone(smoke, tmp_path)
     downsample_runs([ref / "smoke"], again, every=3)            # copies are not binned twice
     a = analysis.load_runs(again, quiet=True)
     assert set(a.runs["n_trials"]) == {6} and set(a.trials.groupby("run").size()) == {2}
+
+
+def _sweep(tmp_path, out, ref, *experiments, seeds="0"):
+    env = {**os.environ, "PYTHON": sys.executable, "SEEDS": seeds, "OUTPUT_DIR": str(out), "JOBS": "2"}
+    return subprocess.run(["bash", str(ROOT / "scripts" / "sweep.sh"), str(ref), *experiments],
+                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900)
+
+
+def test_the_resumable_sweep_script_spans_machines(tmp_path):
+    """scripts/sweep.sh on one "machine" fills REF; on a fresh one it restores REF and computes nothing."""
+    ref = tmp_path / "ref"
+    res = _sweep(tmp_path, tmp_path / "machine1", ref, "smoke", seeds="0 1")
+    assert res.returncode == 0, res.stderr[-3000:]
+    copies = sorted(p.name for p in (ref / "smoke").iterdir() if p.is_dir())
+    assert len(copies) == 8 and {c.rsplit("=", 1)[1] for c in copies} == {"0", "1"}
+    kept = {p: p.read_bytes() for p in (ref / "smoke").rglob("trials.parquet")}
+    res = _sweep(tmp_path, tmp_path / "machine2", ref, "smoke", seeds="0 1")
+    assert res.returncode == 0, res.stderr[-3000:]
+    log = res.stdout + res.stderr
+    assert log.count("is finished (result.json): skipped") == 8, log[-3000:]
+    restored = tmp_path / "machine2" / "multirun" / "smoke"
+    assert sorted(p.name for p in restored.iterdir() if p.is_dir()) == copies
+    assert all(p.read_bytes() == b for p, b in kept.items())
+    assert all((restored / p.parent.name / "trials.parquet").read_bytes() == b for p, b in kept.items())
+
+
+def test_the_sweep_script_names_an_unknown_experiment(tmp_path):
+    res = _sweep(tmp_path, tmp_path / "out", tmp_path / "ref", "smok")
+    assert res.returncode == 2 and "no experiment 'smok'" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()

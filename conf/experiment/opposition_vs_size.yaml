@@ -3,13 +3,15 @@
 # once. Here one kinematic model, the iCub hand, is run at its own size and scaled to the DLR/HIT II's
 # (phalanges 105 mm vs 64.7 mm: × 1.62; masses × s³, inertias × s⁵), with its thumb opposition
 # active or held at the DLR's 44° (then its abduction is the fourth DOF, as on the DLR).
-# 2 sizes × 2 oppositions × 3 objects × 2 CPGs × 3 seeds = 72 runs:
+# 2 sizes × 2 oppositions × 3 objects × 2 CPGs × 3 seeds = 72 runs of 2000 trials (the exploration
+# noise reaches its floor at 60% of the trials, whatever their number; 72 runs ≈ 4 core-hours):
 #   python run.py +experiment=opposition_vs_size -m hydra/launcher=joblib
+#   scripts/sweep.sh analysis/reference/opposition_vs_size opposition_vs_size   (seed by seed, resumable)
 #   python -m analysis outputs/multirun/opposition_vs_size        (interaction plot + table)
 defaults:
   - override /hand: icub
 experiment_name: opposition_vs_size
-trials: 3000
+trials: 2000
 hand:
   thumb:
     fixed_opposition_deg: 44.0
