@@ -193,3 +193,16 @@ def test_the_sweep_script_names_an_unknown_experiment(tmp_path):
     res = _sweep(tmp_path, tmp_path / "out", tmp_path / "ref", "smok")
     assert res.returncode == 2 and "no experiment 'smok'" in res.stderr and len(res.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
+
+
+def test_reference_copies_and_a_runs_own_trials_load_together(smoke, tmp_path):
+    """A grid's reference copies beside a new sweep's runs (e.g. learners vs the paper grid's actor-critic)."""
+    from analysis.downsample import downsample_runs
+    ref = tmp_path / "ref"
+    downsample_runs([smoke / "cpg=S,object=sphere_small,seed=0"], ref, every=3)
+    mixed = analysis.load_runs([ref, smoke / "cpg=H,object=sphere_small,seed=0"], quiet=True)
+    assert set(mixed.trials.groupby("run")["trials_in_row"].sum()) == {6}
+    alone = pd.concat([analysis.load_runs(p, quiet=True).runs for p in (ref, smoke / "cpg=H,object=sphere_small,seed=0")])
+    assert sorted(mixed.runs["final_reward"]) == pytest.approx(sorted(alone["final_reward"]))
+    done = analysis.draw_all(mixed, tmp_path / "fig", window=3, quiet=True, gif=False, details=False)
+    assert "reward_curves_icub" in done
