@@ -1,0 +1,5 @@
+- learner=cma_es
+- object=sphere_small
+- seed=0
+- +experiment=learners
+- progress=False

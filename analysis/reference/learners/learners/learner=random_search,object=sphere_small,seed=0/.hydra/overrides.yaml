@@ -1,0 +1,5 @@
+- learner=random_search
+- object=sphere_small
+- seed=0
+- +experiment=learners
+- progress=False
