@@ -34,7 +34,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from cpg_lab.app.outputs import FIRST_HYDRA, IDENTITY, RESULT, atomic_write_bytes
+from cpg_lab.app.outputs import FIRST_HYDRA, IDENTITY, RESULT, ROLLOUTS, TRIALS, atomic_write_bytes
 
 from .loading import ROWS_COLUMN, find_run_dirs, rollout_files
 
@@ -99,14 +99,14 @@ def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last
         for name in ("config.yaml", "overrides.yaml", IDENTITY):
             if (src / FIRST_HYDRA / name).is_file():
                 shutil.copyfile(src / FIRST_HYDRA / name, dest / FIRST_HYDRA / name)
-    trials = pq.read_table(src / "trials.parquet").to_pandas()
-    _write_parquet(_float32(downsample_trials(trials, every)), dest / "trials.parquet")
+    trials = pq.read_table(src / TRIALS).to_pandas()
+    _write_parquet(_float32(downsample_trials(trials, every)), dest / TRIALS)
     files = rollout_files(src)
     keep = {"last": files[-1:], "all": files, "none": []}[rollouts]
     if keep:
-        (dest / "rollouts").mkdir(exist_ok=True)
+        (dest / ROLLOUTS).mkdir(exist_ok=True)
     for _, f in keep:
-        _write_parquet(_float32(pq.read_table(f).to_pandas()), dest / "rollouts" / f.name)
+        _write_parquet(_float32(pq.read_table(f).to_pandas()), dest / ROLLOUTS / f.name)
     # written last: the copy is complete once it exists
     atomic_write_bytes(dest / RESULT, json.dumps({**result, "downsampled_every": every}, indent=2).encode())
     return True
