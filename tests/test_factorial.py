@@ -1,4 +1,5 @@
-"""analysis/factorial.py: the size × thumb-opposition 2 × 2 (issue 7) on synthetic run folders."""
+"""analysis/factorial.py: the size × thumb-opposition 2 × 2 (issue 7) on synthetic run folders with known
+effects, and on a small real sweep of +experiment=opposition_vs_size."""
 
 from __future__ import annotations
 
@@ -274,3 +275,33 @@ def test_draw_all_draws_no_factorial_for_an_ordinary_sweep(tmp_path):
     done = analysis.draw_all(r, tmp_path / "figs", gif=False, details=False, quiet=True)
     assert not any(n.startswith("factorial") for n in done)
     assert not list((tmp_path / "figs").glob("factorial*"))
+
+
+def test_the_experiment_run_small_for_real_feeds_the_factorial(tmp_path):
+    """+experiment=opposition_vs_size through run.py and the real physics (one object, CPG, seed; a few
+    short trials): four runs, one per cell, whose final rewards the factorial's cells and effects are."""
+    import json
+    import subprocess
+    res = subprocess.run([sys.executable, str(ROOT / "run.py"), "+experiment=opposition_vs_size", "-m",
+                          "object=sphere_small", "cpg=C", "seed=0", "trials=4", "task.steps=30"],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    sweep = tmp_path / "outputs" / "multirun" / "opposition_vs_size"
+    final = {}
+    for scale in SCALES:
+        for opp in OPPS:
+            d = sweep / (f"cpg=C,hand.scale={scale},hand.thumb.opposition={opp},"
+                         "object=sphere_small,seed=0,task.steps=30,trials=4")
+            final[scale, opp] = json.loads((d / "result.json").read_text())["final_reward"]
+    t = fx.factorial_table(analysis.load_runs(sweep, quiet=True))
+    block = t[(t["object"] == "sphere_small") & (t["cpg"] == "C")]
+    cells = block[block["kind"] == "cell"]
+    assert len(cells) == 4 and set(cells["n"]) == {1}
+    for _, c in cells.iterrows():
+        assert c["mean"] == pytest.approx(final[float(c["hand_scale"]), c["opposition"]])
+    a0b0, a0b1, a1b0, a1b1 = (final[s, o] for s in SCALES for o in OPPS)
+    effects = block[block["kind"] == "effect"].set_index("effect")["mean"]
+    assert effects["hand_scale"] == pytest.approx(((a1b0 - a0b0) + (a1b1 - a0b1)) / 2)
+    assert effects["opposition"] == pytest.approx(((a0b1 - a0b0) + (a1b1 - a1b0)) / 2)
+    assert effects["hand_scale:opposition"] == pytest.approx((a1b1 - a1b0) - (a0b1 - a0b0))
+    assert len({round(v, 9) for v in final.values()}) == 4   # four different hands, four different numbers
