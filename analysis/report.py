@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from . import across_objects, factorial, tables
+from . import across_objects, factorial, learning_speed, tables
 from .animation import animate_rollout
 from .figures import gates as fg
 from .figures import learners as fl
@@ -50,6 +50,8 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
     table = tables.final_reward_table(runs)
     put("final_reward_table", tables.write_tables(table, out_dir), table)
     for name, files, data in factorial.draw_factorial(runs, out_dir, formats):  # size × opposition
+        put(name, files, data)
+    for name, files, data in learning_speed.draw_learning_speed(runs, out_dir, window):  # claim 4
         put(name, files, data)
     for hand in runs.hands:
         if (table["hand"] == hand).any():
