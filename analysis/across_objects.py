@@ -31,6 +31,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from cpg_lab.app.outputs import RESULT
+
 from .figures.common import band_over_seeds, cpg_label, hand_label, plt, save, slug
 from .loading import SPLIT_KEYS, Runs, cpg_sort_key, split_groups, split_label
 
@@ -80,7 +82,7 @@ def _same(a, b) -> bool:
 
 def _result(path) -> dict:
     try:
-        res = json.loads((Path(path) / "result.json").read_text())
+        res = json.loads((Path(path) / RESULT).read_text())
         return res if isinstance(res, dict) else {}
     except Exception:
         return {}

@@ -34,7 +34,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from cpg_lab.app.outputs import FIRST_HYDRA, IDENTITY, RESULT, ROLLOUTS, TRIALS, atomic_write_bytes
+from cpg_lab.app.outputs import FIRST_HYDRA, HYDRA, IDENTITY, RESULT, ROLLOUTS, TRIALS, atomic_write_bytes
 
 from .loading import ROWS_COLUMN, find_run_dirs, rollout_files
 
@@ -90,10 +90,10 @@ def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last
         pass
     if dest.exists():
         shutil.rmtree(dest)
-    (dest / ".hydra").mkdir(parents=True, exist_ok=True)
+    (dest / HYDRA).mkdir(parents=True, exist_ok=True)
     for name in ("config.yaml", "overrides.yaml"):
-        if (src / ".hydra" / name).is_file():
-            shutil.copyfile(src / ".hydra" / name, dest / ".hydra" / name)
+        if (src / HYDRA / name).is_file():
+            shutil.copyfile(src / HYDRA / name, dest / HYDRA / name)
     if (src / FIRST_HYDRA).is_dir():   # what run.py compares a finished run against when it skips it
         (dest / FIRST_HYDRA).mkdir(exist_ok=True)
         for name in ("config.yaml", "overrides.yaml", IDENTITY):

@@ -19,6 +19,8 @@ import pandas as pd
 import pyarrow.parquet as pq
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
+from cpg_lab.app.outputs import HYDRA, RESULT, ROLLOUTS, TRIALS
+
 SLOTS = ("FE_I", "AA_I", "FE_T", "ROT_T")
 SIZES = ("small", "medium", "large")
 SHAPES = ("sphere", "cylinder", "cube")
@@ -108,17 +110,17 @@ def find_run_dirs(paths: Iterable[str | os.PathLike]) -> list[Path]:
         p = Path(p)
         if not p.exists():
             continue
-        if (p / ".hydra" / "config.yaml").is_file():
+        if (p / HYDRA / "config.yaml").is_file():
             dirs = [p]
         else:
             dirs = []
             for root, sub, _files in os.walk(p):
                 r = Path(root)
-                if (r / ".hydra" / "config.yaml").is_file():
+                if (r / HYDRA / "config.yaml").is_file():
                     dirs.append(r)
                     sub[:] = []          # a run folder's insides are not other runs
                     continue
-                sub[:] = sorted(d for d in sub if d not in (".hydra", "figures", "rollouts"))
+                sub[:] = sorted(d for d in sub if d not in (HYDRA, "figures", ROLLOUTS))
         for d in dirs:
             rp = d.resolve()
             if rp not in seen:
@@ -142,7 +144,7 @@ def parse_overrides(items) -> dict[str, str]:
 
 
 def rollout_files(run_dir: Path) -> list[tuple[int, Path]]:
-    d = Path(run_dir) / "rollouts"
+    d = Path(run_dir) / ROLLOUTS
     if not d.is_dir():
         return []
     out = []
@@ -259,7 +261,7 @@ class Runs:
 
     def config(self, run: str) -> DictConfig:
         """The run's composed config (.hydra/config.yaml), unresolved."""
-        return OmegaConf.load(Path(self.run_info(run)["path"]) / ".hydra" / "config.yaml")
+        return OmegaConf.load(Path(self.run_info(run)["path"]) / HYDRA / "config.yaml")
 
     def rollout_trials(self, run: str) -> list[int]:
         return [t for t, _ in rollout_files(Path(self.run_info(run)["path"]))]
@@ -313,20 +315,20 @@ class Runs:
 
 def _read_run(d: Path):
     """-> (info dict, trials frame) or raises ValueError with a one-line reason."""
-    cfg_path = d / ".hydra" / "config.yaml"
+    cfg_path = d / HYDRA / "config.yaml"
     try:
         cfg = OmegaConf.load(cfg_path)
     except Exception as e:
         raise ValueError(f".hydra/config.yaml unreadable ({type(e).__name__})") from e
-    tp = d / "trials.parquet"
+    tp = d / TRIALS
     if not tp.is_file():
-        raise ValueError("trials.parquet missing")
+        raise ValueError(f"{TRIALS} missing")
     try:
         trials = pq.read_table(tp).to_pandas()
     except Exception as e:
-        raise ValueError(f"trials.parquet corrupt ({type(e).__name__}: {str(e)[:80]})") from e
+        raise ValueError(f"{TRIALS} corrupt ({type(e).__name__}: {str(e)[:80]})") from e
     if "reward" not in trials.columns:
-        raise ValueError("trials.parquet has no 'reward' column")
+        raise ValueError(f"{TRIALS} has no 'reward' column")
     if "trial" not in trials.columns:
         trials.insert(0, "trial", np.arange(len(trials)))
     trials = trials.sort_values("trial", kind="stable").reset_index(drop=True)
@@ -365,7 +367,7 @@ def _read_run(d: Path):
         "held_out": None if held_out is None else str(held_out),
         "trained_on": " ".join(str(n) for n in cur if n != held_out) if len(cur) > 1 else None,
     }
-    ov_path = d / ".hydra" / "overrides.yaml"
+    ov_path = d / HYDRA / "overrides.yaml"
     overrides = {}
     if ov_path.is_file():
         try:
@@ -373,7 +375,7 @@ def _read_run(d: Path):
         except Exception:
             overrides = {}
     info["overrides"] = overrides
-    res_path = d / "result.json"
+    res_path = d / RESULT
     result = None
     if res_path.is_file():
         try:

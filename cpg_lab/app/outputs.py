@@ -18,6 +18,7 @@ IDENTITY = "identity.yaml"  # in run_config/: the resolved config that decides t
 CHECKPOINT = "checkpoint.pkl"
 TRIALS = "trials.parquet"
 ROLLOUTS = "rollouts"
+HYDRA = ".hydra"  # Hydra's hydra.output_subdir: config.yaml, overrides.yaml of the last launch
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -87,7 +88,7 @@ class RunFolder:
         if first.is_dir():
             return
         first.mkdir()
-        hydra_dir = self.path / ".hydra"
+        hydra_dir = self.path / HYDRA
         if hydra_dir.is_dir():
             for f in hydra_dir.iterdir():
                 shutil.copy2(f, first / f.name)
@@ -99,7 +100,7 @@ class RunFolder:
         first = self.path / FIRST_HYDRA
         if not first.is_dir():
             return False
-        hydra_dir = self.path / ".hydra"
+        hydra_dir = self.path / HYDRA
         for f in first.iterdir():
             if f.name != IDENTITY and hydra_dir.is_dir():
                 shutil.copy2(f, hydra_dir / f.name)
