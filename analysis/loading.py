@@ -31,10 +31,12 @@ FINAL_FRACTION = 0.05       # SPEC §2: final reward = mean over the last 5% of 
 _ROLLOUT_RE = re.compile(r"trial_(\d+)\.parquet$")
 HAND_SCALE_DEFAULT = 1.0    # cpg_lab/config/schema.py HandConfig.scale
 OPPOSITION_DEFAULT = "active"   # cpg_lab/config/schema.py ThumbConfig.opposition
+HINGE_DAMPING_DEFAULT = 0.0      # cpg_lab/config/schema.py ObjectConfig.hinge_damping (N·m·s/rad)
 # Besides hand × object × CPG, what the final-reward table and the reward curves keep apart (issue 7):
-# runs of another learner, hand size or thumb mode are never averaged together. The one place to
+# runs of another learner, hand size, thumb mode or hinge damping (a modelling ablation, issue 6) are
+# never averaged together. The one place to
 # add a key; ``split_groups`` orders the levels, ``split_label`` names them.
-SPLIT_KEYS = ("learner", "hand_scale", "opposition")
+SPLIT_KEYS = ("learner", "hand_scale", "opposition", "hinge_damping")
 LEARNER_ORDER = ("actor_critic", "cma_es", "random_search")
 ROWS_COLUMN = "trials_in_row"     # downsampled trials (analysis/downsample.py): trials per row
 CURRICULUM_OBJECT = "curriculum"   # the ``object`` key of a run trained across objects (+ ``held_out``)
@@ -194,6 +196,8 @@ def split_label(levels: dict, keys=SPLIT_KEYS) -> str:
             out.append(str(v))
         elif k == "hand_scale":
             out.append(f"scale {v:g}" if isinstance(v, (int, float)) else f"scale {v}")
+        elif k == "hinge_damping":
+            out.append(f"hinge damping {v:g}" if isinstance(v, (int, float)) else f"hinge damping {v}")
         else:
             out.append(f"{k} {v}")
     return ", ".join(out)
@@ -362,6 +366,7 @@ def _read_run(d: Path):
         # (cpg_lab/config/schema.py: scale 1.0, opposition "active") where a config lacks them
         "hand_scale": _as_float(_select(cfg, "hand.scale", None), HAND_SCALE_DEFAULT),
         "opposition": str(_select(cfg, "hand.thumb.opposition", None) or OPPOSITION_DEFAULT),
+        "hinge_damping": _as_float(_select(cfg, "object.hinge_damping", None), HINGE_DAMPING_DEFAULT),
         "trials_planned": _select(cfg, "trials", None),
         "curriculum": len(cur) > 1,
         "held_out": None if held_out is None else str(held_out),

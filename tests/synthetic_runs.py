@@ -129,12 +129,13 @@ def make_rollout(hand, shape, size, rng, steps=300, dt=0.01, nu=5.5) -> pd.DataF
 
 def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=0, n_trials=200,
               rollout_trials=None, finished=True, size_as="metres", learner="actor_critic",
-              extra_overrides=(), rng=None, hand_cfg=None, rewards=None, final_reward_eval=None,
+              extra_overrides=(), rng=None, hand_cfg=None, object_cfg=None, rewards=None, final_reward_eval=None,
               curriculum=None, held_out=None, eval_rewards=None, eval_every=0) -> Path:
     """Write one run folder; returns its path.
 
     ``hand_cfg``: optional dict merged into the saved ``hand`` config, e.g.
-    ``{"scale": 1.62, "thumb": {"opposition": "fixed"}}`` (without it the config is as before).
+    ``{"scale": 1.62, "thumb": {"opposition": "fixed"}}`` (without it the config is as before);
+    ``object_cfg`` likewise for ``object``, e.g. ``{"hinge_damping": 1e-3}``.
     ``rewards``: the per-trial rewards to write (length ``n_trials``) instead of the made-up curve.
     ``final_reward_eval``: a per-object run's noise-free reward at the last trial (result.json's
     ``final_reward_eval`` / ``final_reward_eval_by_object``; ``reward_eval`` on evaluation rows,
@@ -167,6 +168,8 @@ def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=
     cfg = OmegaConf.create(cfg)
     if hand_cfg:
         cfg.hand = OmegaConf.merge(cfg.hand, hand_cfg)
+    if object_cfg:
+        cfg.object = OmegaConf.merge(cfg.object, object_cfg)
     OmegaConf.save(cfg, run_dir / ".hydra" / "config.yaml")
     overrides = [f"hand={hand}", f"object={name}", f"cpg={cpg}", f"seed={seed}", f"trials={n_trials}",
                  *extra_overrides]

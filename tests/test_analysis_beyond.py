@@ -188,6 +188,20 @@ def test_scale_and_opposition_levels_are_kept_apart(tmp_path):
     assert fl.learner_hands(r) == []          # one learner: no learner figure
 
 
+def test_hinge_damping_levels_are_kept_apart(tmp_path):
+    """A modelling ablation (object.hinge_damping) is never averaged with the default runs."""
+    for job, (damping, level) in enumerate([(None, 10.0), (0.0, 12.0), (1e-3, 2.0), (1e-3, 4.0)]):
+        syn.write_run(tmp_path / str(job), "dlr", "cube", "large", "C", job, 20, rollout_trials=[],
+                      object_cfg=None if damping is None else {"hinge_damping": damping},
+                      rewards=np.full(20, level))
+    r = analysis.load_runs(tmp_path, quiet=True)
+    t = tables.final_reward_table(r)
+    assert t[["hinge_damping", "mean", "n"]].values.tolist() == [[0.0, 11.0, 2], [1e-3, 3.0, 2]]
+    assert "### DLR/HIT II — hinge damping 0.001" in tables.to_markdown(t)
+    d = rewards.reward_curve_data(r, "dlr", window=1)
+    assert sorted(d.groupby("hinge_damping")["mean"].first().tolist()) == [3.0, 11.0]
+
+
 # --- learning across objects ------------------------------------------------------------------
 
 OBJS = ("sphere_small", "sphere_medium", "cube_medium", "cube_large")

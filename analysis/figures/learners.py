@@ -40,7 +40,8 @@ from .rewards import smoothed_rewards
 LEARNER_COLOURS = {"actor_critic": "tab:red", "cma_es": "tab:blue", "random_search": "0.45"}
 CPG_STYLES = {"S": ":", "M": "-.", "C": "--", "H": "-"}
 STYLES = ("-", "--", ":", "-.")
-GROUP = ["hand", "object", "cpg", "hand_scale", "opposition"]   # compared at equal trials
+OTHER_KEYS = [k for k in SPLIT_KEYS if k != "learner"]   # scale, opposition, …: kept apart
+GROUP = ["hand", "object", "cpg", *OTHER_KEYS]   # compared at equal trials
 CSV_COLUMNS = ["hand", "object", "size", "shape", "cpg", *SPLIT_KEYS, "trials", "mean", "std", "n",
                "n_unfinished", "seeds", "best"]
 
@@ -128,7 +129,7 @@ def line_groups(data: pd.DataFrame) -> list[tuple[dict, str, str, str]]:
     if data.empty:
         return []
     cpgs = sorted(data["cpg"].unique(), key=cpg_sort_key)
-    other = [k for k in ("hand_scale", "opposition") if data[k].nunique(dropna=False) > 1]
+    other = [k for k in OTHER_KEYS if data[k].nunique(dropna=False) > 1]
     combos = [{"cpg": cpg, **lv} for cpg in cpgs
               for lv, _g in split_groups(data[data["cpg"] == cpg][list(SPLIT_KEYS)].drop_duplicates())]
 
