@@ -103,7 +103,8 @@ def speed_summary(runs: Runs, per_run: pd.DataFrame, window: int = 50) -> pd.Dat
     H against the best single CPG (highest mean final reward, ``best_single``):
 
     - ``common_level``: half of the lower of the two mean final rewards — a level both reach;
-    - ``h_trials_to_common`` / ``best_trials_to_common``: trials each takes to reach it (mean over seeds);
+    - ``h_trials_to_common`` / ``best_trials_to_common``: trials each takes to reach it (mean over
+      seeds; a seed that never does counts as its run's length);
     - ``h_faster``: H reaches it in fewer trials; ``h_earlier``: H's early reward is the higher.
 
     NaN where the block has no H or no single CPG."""
@@ -121,8 +122,9 @@ def speed_summary(runs: Runs, per_run: pd.DataFrame, window: int = 50) -> pd.Dat
     trials = runs.trials.groupby("run", observed=True, sort=False)
 
     def mean_trials_to(block_runs: pd.DataFrame, level: float) -> float:
-        return float(np.mean([trials_to_level(*_curve(trials.get_group(r), window), level)
-                              for r in block_runs["run"]]))
+        """A seed that never reaches the level counts as its run's length (censored: a lower bound)."""
+        t = [trials_to_level(*_curve(trials.get_group(r), window), level) for r in block_runs["run"]]
+        return float(np.mean([x if np.isfinite(x) else n for x, n in zip(t, block_runs["n_trials"])]))
 
     block = [k for k in keys if k != "cpg"]
     for lv, b in s.groupby(block, sort=False, dropna=False):
@@ -139,7 +141,7 @@ def speed_summary(runs: Runs, per_run: pd.DataFrame, window: int = 50) -> pd.Dat
         i = h.index[0]
         s.loc[i, ["common_level", "h_trials_to_common", "best_trials_to_common"]] = [level, th, tb]
         s.loc[i, "best_single"] = best["cpg"]
-        s.loc[i, "h_faster"] = float(th < tb) if np.isfinite(th) and np.isfinite(tb) else np.nan
+        s.loc[i, "h_faster"] = float(th < tb)
         s.loc[i, "h_earlier"] = float(h["early_reward"].iloc[0] > best["early_reward"])
     return s
 

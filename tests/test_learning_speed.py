@@ -146,3 +146,19 @@ def test_draw_all_writes_the_learning_speed_tables(speed_runs, tmp_path):
     csv = pd.read_csv(tmp_path / "figs" / "learning_speed.csv")
     assert len(csv) == 8 and {"trials_to_half", "early_reward", "h_faster"} <= set(csv.columns)
     assert len(pd.read_csv(tmp_path / "figs" / "gate_mixtures.csv")) == 2
+
+
+def test_a_seed_that_never_reaches_the_level_counts_as_its_run_length(tmp_path):
+    c = curve(8.0, 20.0, 0)
+    h0, h1 = curve(10.0, 5.0, 0), np.zeros(N)          # H's seed 1 never learns
+    for job, (cpg, seed, r) in enumerate([("C", 0, c), ("C", 1, c), ("H", 0, h0), ("H", 1, h1)]):
+        syn.write_run(tmp_path / str(job), "dlr", "cylinder", "medium", cpg, seed, N, rollout_trials=[],
+                      rewards=r)
+    runs = analysis.load_runs(tmp_path, quiet=True)
+    s = ls.speed_summary(runs, ls.run_speed_table(runs, window=1), window=1)
+    h = s[s["cpg"] == "H"].iloc[0]
+    level = 0.5 * min(np.mean([analysis.final_reward(h0), 0.0]), analysis.final_reward(c))
+    assert h["common_level"] == pytest.approx(level)
+    assert h["h_trials_to_common"] == pytest.approx((first_reach(h0, level) + N) / 2)
+    assert h["best_trials_to_common"] == pytest.approx(first_reach(c, level))
+    assert h["h_faster"] == 0.0          # H's seed 0 is faster than C, but the mean with a censored seed is not
