@@ -168,7 +168,7 @@ def finished(tmp_path):
     (["object.size=big"], ["object.size", "could not be converted"]),
     (["learner.eta_actor=0"], ["error: learner.eta_actor"]),
     (["hand.substeps=1", "controller.armature_factor=1", "controller.gain_scale=1.0"],
-     ["error: physics diverged at step", "hand.substeps"]),
+     ["error: trial 0: physics diverged at step 0: ", "rad/s > controller.max_joint_velocity", "raise hand.substeps, now 1"]),
 ])
 def test_bad_input_is_one_clear_error(finished, args, needles):
     res = run([*args, *FAST], finished, check=False)

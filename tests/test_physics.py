@@ -227,3 +227,20 @@ def test_a_physics_step_at_which_the_pd_blows_up_is_detected(make_sim):
     sim = make_sim(FAR, "hand.substeps=1", "controller.armature_factor=1", "controller.gain_scale=1.0")
     with pytest.raises(PhysicsDiverged, match="hand.substeps"):
         sim.run_trial(sim.hand.out_to_q_des(sine()))
+
+
+def test_divergence_names_what_tripped_and_where(make_sim):
+    """The one line a diverged run stops with says which check tripped, on which DOF (SPEC: bad input)."""
+    sim = make_sim("hand=dlr")
+    h = sim.hand
+    q, qd = (h.q_min + h.q_max) / 2, np.zeros(4)
+    q_out = q.copy()
+    q_out[2] = h.q_max[2] + math.radians(12.5)                 # FE_T pushed 12.5° past its range
+    with pytest.raises(PhysicsDiverged, match=r"step 7: FE_T pushed 12\.5° past its range \[0°, 90°\]"):
+        sim._diverged(7, q_out.tolist(), qd.tolist())
+    fast = qd.copy()
+    fast[1] = -120.0
+    with pytest.raises(PhysicsDiverged, match=r"AA_I at \|q̇\| 120 rad/s > controller\.max_joint_velocity"):
+        sim._diverged(7, q.tolist(), fast.tolist())
+    with pytest.raises(PhysicsDiverged, match=r"NaN in the joint state.*raise hand\.substeps, now 2"):
+        sim._diverged(7, [math.nan] * 4, qd.tolist())

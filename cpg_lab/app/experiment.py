@@ -12,7 +12,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from cpg_lab.app.outputs import RunFolder
-from cpg_lab.config.errors import ConfigError
+from cpg_lab.config.errors import ConfigError, PhysicsDiverged
 from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.base import build_learner
 from cpg_lab.learners.input_code import input_code
@@ -194,9 +194,12 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
     t0 = time.perf_counter()
     wall_before = state["wall_time_s"] if state else 0.0
     for trial in range(start, trials):
-        rows.append(exp.trial(trial))
-        if trial in rollout_at or trial == trials - 1 or (cfg.eval_every and (trial + 1) % cfg.eval_every == 0):
-            evals[trial] = exp.evaluate(trial, rows[-1], folder if trial in rollout_at else None)
+        try:
+            rows.append(exp.trial(trial))
+            if trial in rollout_at or trial == trials - 1 or (cfg.eval_every and (trial + 1) % cfg.eval_every == 0):
+                evals[trial] = exp.evaluate(trial, rows[-1], folder if trial in rollout_at else None)
+        except PhysicsDiverged as err:   # which trial: the last checkpoint is before it (resuming repeats it)
+            raise PhysicsDiverged(f"trial {trial}: {err}") from err
         done = trial + 1
         recent = float(np.mean([r["reward"] for r in rows[-50:]]))
         if bar is not None:

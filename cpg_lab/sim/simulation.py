@@ -212,11 +212,26 @@ class Simulation:
         return rec
 
     def _diverged(self, step: int, q: list[float], qd: list[float]) -> None:
-        excursion = max(max(self.hand.q_min - q), max(q - self.hand.q_max))
+        """One line naming what tripped — NaN, a joint speed, or a DOF pushed past its range — and where."""
+        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        past = np.maximum(self.hand.q_min - q, q - self.hand.q_max)
+        if not np.all(np.isfinite(q)) or not np.all(np.isfinite(qd)):
+            what = "NaN in the joint state"
+        elif np.max(np.abs(qd)) > self.max_velocity:
+            k = int(np.argmax(np.abs(qd)))
+            what = (f"{self.hand.dofs[k].slot} at |q̇| {abs(qd[k]):.0f} rad/s > "
+                    f"controller.max_joint_velocity={self.max_velocity}")
+        elif np.max(past) > self.max_excursion:
+            k = int(np.argmax(past))
+            d = self.hand.dofs[k]
+            what = (f"{d.slot} pushed {math.degrees(past[k]):.1f}° past its range "
+                    f"[{math.degrees(d.q_min):.0f}°, {math.degrees(d.q_max):.0f}°] "
+                    f"(> controller.max_range_excursion_deg={math.degrees(self.max_excursion):g})")
+        else:
+            what = "NaN in the object's angle"
         raise PhysicsDiverged(
-            f"physics diverged at step {step} (NaN, |q̇| {max(map(abs, qd)):.0f} > controller.max_joint_velocity="
-            f"{self.max_velocity} rad/s, or a DOF {math.degrees(excursion):.0f}° past its range): lower the physics "
-            f"step (raise hand.substeps={self.substeps}) or raise controller.armature_factor")
+            f"physics diverged at step {step}: {what}: lower the physics step (raise hand.substeps, now "
+            f"{self.substeps}) or raise controller.armature_factor")
 
     def reward(self, rec: TrialRecord) -> float:
         """Net rotation, |·| unless task.direction names a sense, × task.reward_scale (SPEC §2)."""
