@@ -6,6 +6,7 @@ from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from cpg_lab.app.experiment import run_experiment
@@ -26,7 +27,14 @@ def flags_first(argv: list[str]) -> list[str]:
 def main(cfg: DictConfig) -> float:
     try:
         result = run_experiment(cfg, Path(HydraConfig.get().runtime.output_dir))
-    except (ConfigError, PhysicsDiverged) as err:
+    except PhysicsDiverged as err:
+        print(f"error: {err}", file=sys.stderr)
+        if HydraConfig.get().mode == RunMode.MULTIRUN:
+            # One run's physics, not the sweep's config: the other jobs go on. The run folder's
+            # failed.txt holds this line (scripts/sweep.sh lists them); a single run exits 2.
+            return float("nan")
+        sys.exit(2)
+    except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)
     return result["final_reward"]

@@ -6,7 +6,8 @@
 # Seed by seed (`-m seed=S` overrides the experiment's seed list), so that a partial sweep already
 # covers every cell. Run it again and it skips finished runs and continues interrupted ones from their
 # checkpoints. A sweep that fails (one of its runs stopped with an error) is reported and the next one
-# still runs.
+# still runs; a run whose physics diverged is listed by its failed.txt (its sweep's other runs go on),
+# and the script then exits 1.
 #
 # Across machines: finished runs committed as small copies under REF/<experiment>/ are first restored
 # into OUTPUT_DIR/multirun/ (where no run folder is yet), so that their sweep skips them; after each sweep
@@ -27,6 +28,10 @@ for seed in ${SEEDS:-0 1 2}; do
   for exp in "$@"; do
     "$PY" run.py +experiment=$exp -m seed=$seed paths.output_dir="$OUT" hydra/launcher=joblib hydra.launcher.n_jobs=${JOBS:-2} \
       || { echo "sweep: the $exp sweep of seed $seed failed (see its run.log files); going on" >&2; failed=1; }
+    # A run whose physics diverged does not stop the sweep (run.py); its failed.txt holds the one line.
+    while IFS= read -r f; do
+      echo "sweep: $(dirname "$f") stopped: $(cat "$f")" >&2; failed=1
+    done < <(find "$OUT/multirun/$exp" -name failed.txt 2>/dev/null | sort)
     "$PY" -m analysis.downsample "$OUT/multirun/$exp" --to "$REF"
   done
 done

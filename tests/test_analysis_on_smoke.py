@@ -195,6 +195,19 @@ def test_the_sweep_script_names_an_unknown_experiment(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+def test_the_sweep_script_lists_runs_that_stopped_and_goes_on(tmp_path):
+    """A run that stopped (its failed.txt, as run.py writes it when the physics diverged; planted here
+    beside the smoke sweep's runs) is named in one line; the sweep's runs still finish; exit 1."""
+    stopped = tmp_path / "out" / "multirun" / "smoke" / "stopped_run"
+    stopped.mkdir(parents=True)
+    (stopped / "failed.txt").write_text("trial 3: physics diverged at step 7: FE_I pushed 10.3° past its range\n")
+    res = _sweep(tmp_path, tmp_path / "out", tmp_path / "ref", "smoke")
+    assert res.returncode == 1, res.stderr[-3000:]
+    lines = [ln for ln in res.stderr.splitlines() if ln.startswith("sweep:")]
+    assert lines == [f"sweep: {stopped} stopped: trial 3: physics diverged at step 7: FE_I pushed 10.3° past its range"]
+    assert len(list((tmp_path / "ref" / "smoke").iterdir())) == 4     # the 4 smoke runs of seed 0 finished
+
+
 def test_reference_copies_and_a_runs_own_trials_load_together(smoke, tmp_path):
     """A grid's reference copies beside a new sweep's runs (e.g. learners vs the paper grid's actor-critic)."""
     from analysis.downsample import downsample_runs

@@ -111,6 +111,23 @@ def test_parallel_launchers_match_the_basic_one(tmp_path, launcher):
     assert s0 < e1 and s1 < e0, "the two jobs did not overlap in time"
 
 
+@pytest.mark.parametrize("launcher", ["basic", "joblib"])
+def test_a_diverged_run_does_not_stop_its_sweep(tmp_path, launcher):
+    """hand.substeps=1 diverges at trial 0 (the iCub needs 4): that job leaves its one line in stderr and
+    in failed.txt; the sweep's other job still runs to the end; a single diverged run exits 2."""
+    args = ["-m", "hand.substeps=1,4", "trials=3", *FAST] + ([f"hydra/launcher={launcher}"]
+                                                            if launcher != "basic" else [])
+    res = run(args, tmp_path)
+    assert res.stderr.count("error: trial 0: physics diverged at step") == 1, res.stderr[-2000:]
+    sweep = tmp_path / "outputs" / "multirun" / "default"
+    bad, good = (sweep / f"checkpoint_every=5,hand.substeps={n},task.steps=60,trials=3" for n in (1, 4))
+    assert (bad / "failed.txt").read_text().startswith("trial 0: physics diverged at step")
+    assert not (bad / "result.json").exists()
+    assert json.loads((good / "result.json").read_text())["trials"] == 3 and not (good / "failed.txt").exists()
+    single = run(["hand.substeps=1", "trials=3", *FAST], tmp_path, check=False)
+    assert single.returncode == 2 and "error: trial 0: physics diverged" in single.stderr
+
+
 def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
     args = ["trials=40", "checkpoint_every=10", "task.steps=100", "cpg=M"]
     (tmp_path / "whole").mkdir()

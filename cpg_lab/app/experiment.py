@@ -199,7 +199,9 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
             if trial in rollout_at or trial == trials - 1 or (cfg.eval_every and (trial + 1) % cfg.eval_every == 0):
                 evals[trial] = exp.evaluate(trial, rows[-1], folder if trial in rollout_at else None)
         except PhysicsDiverged as err:   # which trial: the last checkpoint is before it (resuming repeats it)
-            raise PhysicsDiverged(f"trial {trial}: {err}") from err
+            stopped = PhysicsDiverged(f"trial {trial}: {err}")
+            folder.write_failure(str(stopped))
+            raise stopped from err
         done = trial + 1
         recent = float(np.mean([r["reward"] for r in rows[-50:]]))
         if bar is not None:

@@ -18,6 +18,7 @@ IDENTITY = "identity.yaml"  # in run_config/: the resolved config that decides t
 CHECKPOINT = "checkpoint.pkl"
 TRIALS = "trials.parquet"
 ROLLOUTS = "rollouts"
+FAILED = "failed.txt"  # the one-line error of a run that stopped (physics diverged); gone once it finishes
 HYDRA = ".hydra"  # Hydra's hydra.output_subdir: config.yaml, overrides.yaml of the last launch
 
 
@@ -70,6 +71,11 @@ class RunFolder:
 
     def write_result(self, result: dict) -> None:
         atomic_write_bytes(self.path / RESULT, (json.dumps(result, indent=2) + "\n").encode())
+        (self.path / FAILED).unlink(missing_ok=True)
+
+    def write_failure(self, message: str) -> None:
+        """Mark a run that stopped with an error (its checkpoint, if any, stays: it resumes from there)."""
+        atomic_write_bytes(self.path / FAILED, (message + "\n").encode())
 
     def write_trials(self, rows: list[dict]) -> None:
         write_parquet(self.path / TRIALS, pd.DataFrame(rows))
@@ -126,7 +132,7 @@ class RunFolder:
 
     def clear(self) -> None:
         """Remove a previous run's results (overwrite=true), keeping Hydra's files."""
-        for name in (RESULT, CHECKPOINT, TRIALS):
+        for name in (RESULT, CHECKPOINT, TRIALS, FAILED):
             (self.path / name).unlink(missing_ok=True)
         shutil.rmtree(self.path / ROLLOUTS, ignore_errors=True)
         shutil.rmtree(self.path / FIRST_HYDRA, ignore_errors=True)
