@@ -34,8 +34,8 @@ OPPOSITION_DEFAULT = "active"   # cpg_lab/config/schema.py ThumbConfig.oppositio
 HINGE_DAMPING_DEFAULT = 0.0      # cpg_lab/config/schema.py ObjectConfig.hinge_damping (N·m·s/rad)
 # Besides hand × object × CPG, what the final-reward table and the reward curves keep apart (issue 7):
 # runs of another learner, hand size, thumb mode or hinge damping (a modelling ablation, issue 6) are
-# never averaged together. The one place to
-# add a key; ``split_groups`` orders the levels, ``split_label`` names them.
+# never averaged together. The one place to add a key; ``split_groups`` orders the levels,
+# ``split_label`` names them.
 SPLIT_KEYS = ("learner", "hand_scale", "opposition", "hinge_damping")
 LEARNER_ORDER = ("actor_critic", "cma_es", "random_search")
 ROWS_COLUMN = "trials_in_row"     # downsampled trials (analysis/downsample.py): trials per row
@@ -323,7 +323,7 @@ def _read_run(d: Path):
     try:
         cfg = OmegaConf.load(cfg_path)
     except Exception as e:
-        raise ValueError(f".hydra/config.yaml unreadable ({type(e).__name__})") from e
+        raise ValueError(f"{HYDRA}/config.yaml unreadable ({type(e).__name__})") from e
     tp = d / TRIALS
     if not tp.is_file():
         raise ValueError(f"{TRIALS} missing")
