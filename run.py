@@ -27,15 +27,12 @@ def flags_first(argv: list[str]) -> list[str]:
 def main(cfg: DictConfig) -> float:
     try:
         result = run_experiment(cfg, Path(HydraConfig.get().runtime.output_dir))
-    except PhysicsDiverged as err:
+    except (ConfigError, PhysicsDiverged) as err:
         print(f"error: {err}", file=sys.stderr)
-        if HydraConfig.get().mode == RunMode.MULTIRUN:
+        if isinstance(err, PhysicsDiverged) and HydraConfig.get().mode == RunMode.MULTIRUN:
             # One run's physics, not the sweep's config: the other jobs go on. The run folder's
             # failed.txt holds this line (scripts/sweep.sh lists them); a single run exits 2.
             return float("nan")
-        sys.exit(2)
-    except ConfigError as err:
-        print(f"error: {err}", file=sys.stderr)
         sys.exit(2)
     return result["final_reward"]
 

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from .figures.common import cpg_label, hand_label, moving_average, objects_of
-from .loading import (FINAL_FRACTION, SHAPES, SIZES, SPLIT_KEYS, Runs, cpg_key, final_reward, rows_for_window,
+from .loading import (FINAL_FRACTION, SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, rows_for_window,
                       split_groups, split_label, trials_per_row, varying_split_keys)
 from .tables import write_csv_and_markdown
 
@@ -58,8 +58,8 @@ def _trials_done(g: pd.DataFrame) -> np.ndarray:
 
 
 def _curve(g: pd.DataFrame, window: int) -> tuple[np.ndarray, np.ndarray]:
-    """(trials done, moving average of the reward over ``window`` trials) of one run's trials."""
-    g = g.sort_values("trial")
+    """(trials done, moving average of the reward over ``window`` trials) of one run's trials (the
+    loader keeps them in trial order)."""
     return _trials_done(g), moving_average(g["reward"].to_numpy(dtype=float), rows_for_window(g, window))
 
 
@@ -72,7 +72,6 @@ def run_speed_table(runs: Runs, window: int = 50, early: float = EARLY_FRACTION)
         r = info.loc[run]
         if not bool(r["finished"]) or bool(r.get("curriculum", False)):
             continue
-        g = g.sort_values("trial")
         w = trials_per_row(g)
         fin = float(r["final_reward"])
         row = {"run": run, **{k: r.get(k) for k in ("hand", "object", "size", "shape", "cpg", "seed",
@@ -89,11 +88,10 @@ def run_speed_table(runs: Runs, window: int = 50, early: float = EARLY_FRACTION)
     out = pd.DataFrame(rows)
     if out.empty:
         return out
-    order = out["size"].map(lambda v: SIZES.index(v) if v in SIZES else len(SIZES)) * 10 + \
-        out["shape"].map(lambda v: SHAPES.index(v) if v in SHAPES else len(SHAPES))
     hands = {h: i for i, h in enumerate(runs.hands)}   # iCub first, as in the other tables
-    cpg = out["cpg"].map(lambda c: "SMCH".find(cpg_key(c)) % 5)
-    return (out.assign(_h=out["hand"].map(hands), _o=order, _c=cpg)
+    objects = {o: i for i, (o, _size, _shape) in enumerate(objects_of(out))}
+    return (out.assign(_h=out["hand"].map(hands), _o=out["object"].map(objects),
+                       _c=out["cpg"].map(lambda c: cpg_sort_key(c)[0]))
             .sort_values(["_h", "_o", "_c", "seed"], kind="stable").drop(columns=["_h", "_o", "_c"])
             .reset_index(drop=True))
 
@@ -190,7 +188,7 @@ def to_markdown(summary: pd.DataFrame, mixtures: pd.DataFrame, window: int = 50)
     for hand, hh in summary.groupby("hand", sort=False):
         keys = varying_split_keys(hh)
         for levels, h in (split_groups(hh) if keys else [({}, hh)]):
-            cpgs = sorted(h["cpg"].map(cpg_key).unique(), key=lambda c: "SMCH".find(c))
+            cpgs = sorted(h["cpg"].map(cpg_key).unique(), key=cpg_sort_key)
             names = "/".join(cpgs)
             lines.append(f"### {hand_label(hand)}" + (f" — {split_label(levels, keys)}" if keys else ""))
             lines.append("")
