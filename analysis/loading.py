@@ -174,10 +174,10 @@ def varying_split_keys(df: pd.DataFrame) -> list[str]:
     return [k for k in SPLIT_KEYS if k in df.columns and df[k].nunique(dropna=False) > 1]
 
 
-def split_groups(df: pd.DataFrame):
-    """[(levels {key: value}, rows)] of ``df`` per combination of SPLIT_KEYS, in a fixed order
-    (actor_critic first; scale ascending; opposition active first)."""
-    keys = [k for k in SPLIT_KEYS if k in df.columns]
+def split_groups(df: pd.DataFrame, keys=SPLIT_KEYS):
+    """[(levels {key: value}, rows)] of ``df`` per combination of ``keys`` (default SPLIT_KEYS), in a
+    fixed order (actor_critic first; scale ascending; opposition active first)."""
+    keys = [k for k in keys if k in df.columns]
     if not keys or df.empty:
         return [({}, df)]
     groups = [(dict(zip(keys, v if isinstance(v, tuple) else (v,))), g)

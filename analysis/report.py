@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from . import across_objects, factorial, learning_speed, tables
+from . import across_objects, claims, factorial, learning_speed, tables
 from .animation import animate_rollout
 from .figures import gates as fg
 from .figures import learners as fl
@@ -52,6 +52,10 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
     for name, files, data in factorial.draw_factorial(runs, out_dir, formats):  # size × opposition
         put(name, files, data)
     for name, files, data in learning_speed.draw_learning_speed(runs, out_dir, window):  # claim 4
+        put(name, files, data)
+    speed = {k: done[k]["data"] if k in done else None for k in ("learning_speed", "gate_mixtures")}
+    for name, files, data in claims.draw_claims(table, out_dir, speed["learning_speed"],
+                                                speed["gate_mixtures"]):  # SPEC §5 claims 1–4
         put(name, files, data)
     for hand in runs.hands:
         if (table["hand"] == hand).any():

@@ -376,7 +376,7 @@ def test_cli_several_paths_into_out(small, tmp_path):
     assert {f.name for f in out.iterdir()} == {
         "final_reward.csv", "final_reward.md", "final_reward_dlr.png", "final_reward_icub.png",
         "reward_curves_dlr.png", "reward_curves_icub.png", "out_vector.csv", "out_vector.png",
-        "learning_speed.csv", "learning_speed.md", "gate_mixtures.csv"}
+        "learning_speed.csv", "learning_speed.md", "gate_mixtures.csv", "claims.csv", "claims.md"}
     assert not (small / "dlr" / "figures").exists()
 
 
@@ -458,6 +458,10 @@ def test_notebook_executes_headless(tmp_path, monkeypatch):
     assert (tmp_path / "nbfigs" / "reward_curves_dlr.pdf").is_file()
     text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
     assert str(small) in text
+    shown = "".join(o.get("data", {}).get("text/markdown", "") for c in nb.cells if c.cell_type == "code"
+                    for o in c.get("outputs", []))
+    assert "| 3 | DLR/HIT II: CPG-C best on spheres and cylinders |" in shown     # the claims cell
+    assert (tmp_path / "nbfigs" / "claims.md").is_file()
 
 
 def test_paper_best_is_over_all_four_of_the_papers_cpgs(tmp_path):
