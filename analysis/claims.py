@@ -28,6 +28,7 @@ from .tables import write_csv_and_markdown
 
 MIXTURE_L1 = 0.5     # of 2: a quarter of the way from one mixture to a disjoint one
 SAME_REWARD = 0.10   # the seeds' final rewards within 10% of their largest (max − min ≤ 10% of max)
+ALTERNATING_PER_S = 1.0   # finger_alternations per second of the rollout: index and thumb take turns
 COLUMNS = ["claim", "check", *SPLIT_KEYS, "holds", "of", "detail", "paper_holds", "paper_of",
            "paper_detail"]
 
@@ -127,6 +128,31 @@ def _best_cpg_checks(cells: pd.DataFrame) -> list[dict]:
     return out
 
 
+def finger_checks(cells: pd.DataFrame, finger_use: pd.DataFrame | None) -> list[dict]:
+    """Claim 3's "the best CPG uses the thumb alternately with the index", per hand: does the best
+    CPG's last rollout (mean over its seeds) alternate at ≥ ALTERNATING_PER_S; and which CPGs do."""
+    cells = cells.dropna(subset=["value"])
+    if finger_use is None or finger_use.empty or cells.empty:
+        return []
+    f = finger_use.assign(hand=finger_use["hand"].map(paper_values.paper_hand), cpg=finger_use["cpg"].map(cpg_key))
+    rate = f.groupby(["hand", "size", "shape", "cpg"], sort=False)["alternations_per_s"].mean()
+    out = []
+    best = _best(cells)
+    for hand in ("icub", "dlr"):
+        b = [r for r in best[best["hand"] == hand].itertuples() if (hand, r.size, r.shape, r.cpg) in rate.index]
+        if not b:
+            continue
+        alt = [rate[(hand, r.size, r.shape, r.cpg)] >= ALTERNATING_PER_S for r in b]
+        per_cpg = rate.xs(hand, level="hand").groupby(level="cpg", sort=False)
+        which = ", ".join(f"{cpg_label(c)} {int((v >= ALTERNATING_PER_S).sum())}/{len(v)}"
+                          for c, v in sorted(per_cpg, key=lambda cv: "SMCH".find(cv[0])))
+        yes = [f"{_obj(r.size, r.shape)} ({cpg_label(r.cpg)})" for r, a in zip(b, alt) if a]
+        out.append(_check(3, f"{hand_label(hand)}: the best CPG alternates thumb and index "
+                             f"(≥ {ALTERNATING_PER_S:g} change/s, last rollout)", alt,
+                          (f"on {', '.join(yes)}" if yes else "on none") + f"; objects where each CPG does: {which}"))
+    return out
+
+
 def reward_checks(cells: pd.DataFrame) -> list[dict]:
     """Claims 1–3 on ``cells`` (columns hand ∈ {icub, dlr}, size, shape, cpg key, value; one row
     per hand × object × CPG, NaN values dropped)."""
@@ -197,7 +223,7 @@ def _at(df: pd.DataFrame | None, levels: dict) -> pd.DataFrame | None:
 
 
 def claims_table(table: pd.DataFrame, speed_summary: pd.DataFrame | None = None,
-                 mixtures: pd.DataFrame | None = None) -> pd.DataFrame:
+                 mixtures: pd.DataFrame | None = None, finger_use: pd.DataFrame | None = None) -> pd.DataFrame:
     """One row per check and SPLIT_KEYS levels: ``holds`` of ``of`` here, and the paper's own count
     on the same cells (claim 4: none — the paper gives no per-object speeds or gates)."""
     rows = []
@@ -205,7 +231,7 @@ def claims_table(table: pd.DataFrame, speed_summary: pd.DataFrame | None = None,
         return pd.DataFrame(columns=COLUMNS)
     keys = sorted({k for _h, t in table.groupby("hand") for k in varying_split_keys(t)}, key=SPLIT_KEYS.index)
     for levels, t in split_groups(table, keys):
-        ours = reward_checks(_cells(t, "mean"))
+        ours = reward_checks(_cells(t, "mean")) + finger_checks(_cells(t, "mean"), _at(finger_use, levels))
         paper = {(c["claim"], c["check"]): c for c in reward_checks(_cells(t[t["mean"].notna()], "paper"))}
         if speed_summary is not None and len(speed_summary):
             ours += speed_checks(_at(speed_summary, levels), _at(mixtures, levels))
@@ -235,9 +261,9 @@ def to_markdown(claims: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
-def draw_claims(table: pd.DataFrame, out_dir, speed_summary=None, mixtures=None) -> list:
+def draw_claims(table: pd.DataFrame, out_dir, speed_summary=None, mixtures=None, finger_use=None) -> list:
     """What draw_all writes: [(name, files, data)] — claims.{csv,md}; nothing without a check."""
-    c = claims_table(table, speed_summary, mixtures)
+    c = claims_table(table, speed_summary, mixtures, finger_use)
     if c.empty:
         return []
     return [("claims", write_csv_and_markdown(c, out_dir, "claims", to_markdown(c)), c)]

@@ -53,9 +53,14 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
         put(name, files, data)
     for name, files, data in learning_speed.draw_learning_speed(runs, out_dir, window):  # claim 4
         put(name, files, data)
+    fingers = fro.finger_use_data(runs)
+    if len(fingers):
+        csv = out_dir / "finger_use.csv"
+        fingers.to_csv(csv, index=False, float_format="%.4f")
+        put("finger_use", [csv], fingers)
     speed = {k: done[k]["data"] if k in done else None for k in ("learning_speed", "gate_mixtures")}
     for name, files, data in claims.draw_claims(table, out_dir, speed["learning_speed"],
-                                                speed["gate_mixtures"]):  # SPEC §5 claims 1–4
+                                                speed["gate_mixtures"], fingers):  # SPEC §5 claims 1–4
         put(name, files, data)
     for hand in runs.hands:
         if (table["hand"] == hand).any():

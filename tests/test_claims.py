@@ -162,3 +162,54 @@ def test_draw_all_writes_the_claims_per_ablation_level(ablation_runs, tmp_path):
     assert md.count("### ") == 2
     csv = pd.read_csv(tmp_path / "claims.csv")
     assert len(csv) == len(c) and {"holds", "of", "paper_holds", "hinge_damping"} <= set(csv.columns)
+
+
+# --- claim 3's "the best CPG uses the thumb alternately with the index" -----------------------
+
+@pytest.mark.parametrize("contact, n", [
+    ([0, 1, 1, 0, 2, 2, 0, 1], 2),        # index, thumb, index
+    ([1, 2, 1, 2, 1], 4),
+    ([1, 3, 1, 3], 2),                    # the thumb joins twice; letting go is no alternation
+    ([3, 0, 3, 2, 0, 2], 0),              # both, then the index lets go: the thumb never took over
+    ([2, 2, 0, 0, 2], 0), ([], 0), ([0, 0], 0)])
+def test_finger_alternations_counts_the_touch_passing_between_fingers(contact, n):
+    from analysis.figures.rollouts import finger_alternations
+    assert finger_alternations(np.array(contact)) == n
+
+
+def test_finger_use_of_an_antiphase_rollout(tmp_path):
+    """The synthetic rollout's index and thumb touch in antiphase (one episode each per cycle): its
+    alternations are its touching episodes less one, counted here from the contact column's edges."""
+    from analysis.figures.rollouts import finger_use_data
+    syn.write_run(tmp_path / "0", "dlr", "sphere", "small", "M", 0, 40, rollout_trials=[39])
+    runs = analysis.load_runs(tmp_path, quiet=True)
+    f = finger_use_data(runs)
+    assert len(f) == 1
+    c = runs.rollout(f["run"].iloc[0])["contact"].to_numpy()
+    touching = c[c > 0]
+    episodes = 1 + int(np.sum(touching[1:] != touching[:-1]))
+    assert not (c == 3).any() and episodes > 20
+    row = f.iloc[0]
+    assert row["alternations"] == episodes - 1
+    assert row["alternations_per_s"] == pytest.approx((episodes - 1) / (len(c) * 0.01))
+    assert row[["none", "index", "thumb", "both"]].sum() == pytest.approx(1.0)
+    assert row["index"] == pytest.approx(np.mean(c == 1)) and row["both"] == 0
+
+
+def test_the_best_cpgs_alternation_is_checked_per_hand():
+    p = paper_cells()
+    # the paper's best: iCub H (small, medium) and C (large) ... made-up rates: only M and H alternate,
+    # and H on the small objects alone
+    rows = [{"hand": h, "size": sz, "shape": sh, "cpg": c, "seed": s,
+             "alternations_per_s": (5.0 if c == "M" or (c == "H" and sz == "small") else 0.2) + 0.1 * s}
+            for h in ("icub", "dlr") for sz in SIZES for sh in SHAPES for c in CPGS for s in (0, 1)]
+    c = by_check(claims.finger_checks(p, pd.DataFrame(rows)))
+    icub = c["iCub: the best CPG alternates thumb and index (≥ 1 change/s, last rollout)"]
+    # the paper's iCub best: H on 5 small/medium objects (3 small), M on the medium cube, C on 3 large
+    assert (icub["holds"], icub["of"]) == (4, 9)
+    assert icub["detail"].startswith("on small sphere (CPG-H), small cylinder (CPG-H), small cube (CPG-H), "
+                                     "medium cube (CPG-M);")
+    assert icub["detail"].endswith("CPG-S 0/9, CPG-M 9/9, CPG-C 0/9, CPG-H 3/9")
+    dlr = c["DLR/HIT II: the best CPG alternates thumb and index (≥ 1 change/s, last rollout)"]
+    assert (dlr["holds"], dlr["of"]) == (1, 9)                     # the small cube's H
+    assert claims.finger_checks(p, None) == []

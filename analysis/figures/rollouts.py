@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from .. import paper_values
-from ..loading import SLOTS, Runs, cpg_key
+from ..loading import SLOTS, SPLIT_KEYS, Runs, cpg_key
 from .common import (CONTACT_STATES, FINGER_COLOURS, cpg_label, cpgs_of, hand_label, pick_runs, plt)
 
 FINGERS = ("index", "thumb")
@@ -71,6 +71,48 @@ def plot_contacts(data: pd.DataFrame, hand):
         fig.suptitle(f"Contact states — {_title(hand, data.iloc[0])}")
     fig.tight_layout()
     return fig
+
+
+def finger_alternations(contact: np.ndarray) -> int:
+    """How often the touch passes from one finger to the other along a rollout's contact states
+    (0 none, 1 index, 2 thumb, 3 both): over the sequence of touching episodes (steps without
+    contact dropped, repeats merged), the changes from one finger alone to a state with the other
+    (index → thumb or both, thumb → index or both). Both fingers letting go one at a time is no
+    alternation; index, thumb, index is two."""
+    c = np.asarray(contact, dtype=int)
+    c = c[c > 0]
+    if len(c) < 2:
+        return 0
+    c = c[np.r_[True, c[1:] != c[:-1]]]
+    a, b = c[:-1], c[1:]
+    return int(np.sum((a != 3) & (b != a)))
+
+
+FINGER_USE_COLUMNS = ["run", "hand", "object", "size", "shape", "cpg", "seed", *SPLIT_KEYS, "rollout_trial",
+                      *CONTACT_STATES, "alternations", "duration_s", "alternations_per_s"]
+
+
+def finger_use_data(runs: Runs) -> pd.DataFrame:
+    """Per finished run with a rollout, its last (noise-free) rollout: the fraction of steps in each
+    contact state and ``finger_alternations`` (also per second of the rollout) — who touches the
+    object, and whether index and thumb take turns (the paper's reading of Figs 6, 7, 11, 14)."""
+    rows = []
+    r = runs.runs[runs.runs["finished"] & (runs.runs["n_rollouts"] > 0)]
+    for _, info in r.iterrows():
+        ro = runs.rollout(info["run"])
+        if ro is None or "contact" not in ro.columns or not len(ro):
+            continue
+        c = ro["contact"].to_numpy().astype(int).clip(0, 3)
+        t = (ro["t"] if "t" in ro.columns else ro["step"] * 0.01).to_numpy(dtype=float)
+        dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.01
+        duration = len(c) * dt
+        alt = finger_alternations(c)
+        rows.append({**{k: info.get(k) for k in ("run", "hand", "object", "size", "shape", "cpg", "seed",
+                                                  *SPLIT_KEYS)},
+                     "rollout_trial": int(ro["rollout_trial"].iloc[0]),
+                     **dict(zip(CONTACT_STATES, np.bincount(c, minlength=4) / len(c))),
+                     "alternations": alt, "duration_s": duration, "alternations_per_s": alt / duration})
+    return pd.DataFrame(rows, columns=FINGER_USE_COLUMNS)
 
 
 # --- fingertip paths --------------------------------------------------------------------------
