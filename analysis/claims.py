@@ -23,7 +23,7 @@ import pandas as pd
 
 from . import paper_values
 from .figures.common import cpg_label, hand_label
-from .loading import SIZES, SPLIT_KEYS, cpg_key, split_groups, split_label, varying_split_keys
+from .loading import SIZES, SPLIT_KEYS, cpg_key, cpg_sort_key, split_groups, split_label, varying_split_keys
 from .tables import write_csv_and_markdown
 
 MIXTURE_L1 = 0.5     # of 2: a quarter of the way from one mixture to a disjoint one
@@ -145,7 +145,7 @@ def finger_checks(cells: pd.DataFrame, finger_use: pd.DataFrame | None) -> list[
         alt = [rate[(hand, r.size, r.shape, r.cpg)] >= ALTERNATING_PER_S for r in b]
         per_cpg = rate.xs(hand, level="hand").groupby(level="cpg", sort=False)
         which = ", ".join(f"{cpg_label(c)} {int((v >= ALTERNATING_PER_S).sum())}/{len(v)}"
-                          for c, v in sorted(per_cpg, key=lambda cv: "SMCH".find(cv[0])))
+                          for c, v in sorted(per_cpg, key=lambda cv: cpg_sort_key(cv[0])))
         yes = [f"{_obj(r.size, r.shape)} ({cpg_label(r.cpg)})" for r, a in zip(b, alt) if a]
         out.append(_check(3, f"{hand_label(hand)}: the best CPG alternates thumb and index "
                              f"(≥ {ALTERNATING_PER_S:g} change/s, last rollout)", alt,
