@@ -32,11 +32,12 @@ _ROLLOUT_RE = re.compile(r"trial_(\d+)\.parquet$")
 HAND_SCALE_DEFAULT = 1.0    # cpg_lab/config/schema.py HandConfig.scale
 OPPOSITION_DEFAULT = "active"   # cpg_lab/config/schema.py ThumbConfig.opposition
 HINGE_DAMPING_DEFAULT = 0.0      # cpg_lab/config/schema.py ObjectConfig.hinge_damping (N·m·s/rad)
+INITIAL_PHASE_DEFAULT = "zero"   # conf/cpg/*.yaml initial_phase (cpg_lab/cpg/network.py)
 # Besides hand × object × CPG, what the final-reward table and the reward curves keep apart (issue 7):
-# runs of another learner, hand size, thumb mode or hinge damping (a modelling ablation, issue 6) are
-# never averaged together. The one place to add a key; ``split_groups`` orders the levels,
+# runs of another learner, hand size, thumb mode, hinge damping or initial phase (modelling ablations,
+# issue 6) are never averaged together. The one place to add a key; ``split_groups`` orders the levels,
 # ``split_label`` names them.
-SPLIT_KEYS = ("learner", "hand_scale", "opposition", "hinge_damping")
+SPLIT_KEYS = ("learner", "hand_scale", "opposition", "hinge_damping", "initial_phase")
 LEARNER_ORDER = ("actor_critic", "cma_es", "random_search")
 ROWS_COLUMN = "trials_in_row"     # downsampled trials (analysis/downsample.py): trials per row
 CURRICULUM_OBJECT = "curriculum"   # the ``object`` key of a run trained across objects (+ ``held_out``)
@@ -160,8 +161,9 @@ def rollout_files(run_dir: Path) -> list[tuple[int, Path]]:
 def _level_key(key: str, v):
     if key == "learner":
         return (LEARNER_ORDER.index(v) if v in LEARNER_ORDER else len(LEARNER_ORDER), str(v))
-    if key == "opposition":
-        return (0 if v == OPPOSITION_DEFAULT else 1, str(v))
+    named_default = {"opposition": OPPOSITION_DEFAULT, "initial_phase": INITIAL_PHASE_DEFAULT}
+    if key in named_default:
+        return (0 if v == named_default[key] else 1, str(v))
     try:
         f = float(v)
         return (0, f) if f == f else (1, 0.0)
@@ -176,7 +178,7 @@ def varying_split_keys(df: pd.DataFrame) -> list[str]:
 
 def split_groups(df: pd.DataFrame, keys=SPLIT_KEYS):
     """[(levels {key: value}, rows)] of ``df`` per combination of ``keys`` (default SPLIT_KEYS), in a
-    fixed order (actor_critic first; scale ascending; opposition active first)."""
+    fixed order (actor_critic first; scale ascending; opposition active, phases zero first)."""
     keys = [k for k in keys if k in df.columns]
     if not keys or df.empty:
         return [({}, df)]
@@ -198,6 +200,8 @@ def split_label(levels: dict, keys=SPLIT_KEYS) -> str:
             out.append(f"scale {v:g}" if isinstance(v, (int, float)) else f"scale {v}")
         elif k == "hinge_damping":
             out.append(f"hinge damping {v:g}" if isinstance(v, (int, float)) else f"hinge damping {v}")
+        elif k == "initial_phase":
+            out.append(f"phases start {v}")
         else:
             out.append(f"{k} {v}")
     return ", ".join(out)
@@ -367,6 +371,7 @@ def _read_run(d: Path):
         "hand_scale": _as_float(_select(cfg, "hand.scale", None), HAND_SCALE_DEFAULT),
         "opposition": str(_select(cfg, "hand.thumb.opposition", None) or OPPOSITION_DEFAULT),
         "hinge_damping": _as_float(_select(cfg, "object.hinge_damping", None), HINGE_DAMPING_DEFAULT),
+        "initial_phase": str(_select(cfg, "cpg.initial_phase", None) or INITIAL_PHASE_DEFAULT),
         "trials_planned": _select(cfg, "trials", None),
         "curriculum": len(cur) > 1,
         "held_out": None if held_out is None else str(held_out),

@@ -188,18 +188,21 @@ def test_scale_and_opposition_levels_are_kept_apart(tmp_path):
     assert fl.learner_hands(r) == []          # one learner: no learner figure
 
 
-def test_hinge_damping_levels_are_kept_apart(tmp_path):
-    """A modelling ablation (object.hinge_damping) is never averaged with the default runs."""
-    for job, (damping, level) in enumerate([(None, 10.0), (0.0, 12.0), (1e-3, 2.0), (1e-3, 4.0)]):
+@pytest.mark.parametrize("key, group, levels, label", [
+    ("hinge_damping", "object", (None, 0.0, 1e-3, 1e-3), "hinge damping 0.001"),
+    ("initial_phase", "cpg", (None, "zero", "locked", "locked"), "phases start locked")])
+def test_modelling_ablation_levels_are_kept_apart(tmp_path, key, group, levels, label):
+    """A modelling ablation (object.hinge_damping, cpg.initial_phase) is never averaged with the
+    default runs; a config without the key is at the default level."""
+    for job, (level, reward) in enumerate(zip(levels, (10.0, 12.0, 2.0, 4.0))):
         syn.write_run(tmp_path / str(job), "dlr", "cube", "large", "C", job, 20, rollout_trials=[],
-                      object_cfg=None if damping is None else {"hinge_damping": damping},
-                      rewards=np.full(20, level))
+                      **({} if level is None else {f"{group}_cfg": {key: level}}), rewards=np.full(20, reward))
     r = analysis.load_runs(tmp_path, quiet=True)
     t = tables.final_reward_table(r)
-    assert t[["hinge_damping", "mean", "n"]].values.tolist() == [[0.0, 11.0, 2], [1e-3, 3.0, 2]]
-    assert "### DLR/HIT II — hinge damping 0.001" in tables.to_markdown(t)
+    assert t[[key, "mean", "n"]].values.tolist() == [[levels[1], 11.0, 2], [levels[2], 3.0, 2]]
+    assert f"### DLR/HIT II — {label}" in tables.to_markdown(t)
     d = rewards.reward_curve_data(r, "dlr", window=1)
-    assert sorted(d.groupby("hinge_damping")["mean"].first().tolist()) == [3.0, 11.0]
+    assert sorted(d.groupby(key)["mean"].first().tolist()) == [3.0, 11.0]
 
 
 # --- learning across objects ------------------------------------------------------------------
