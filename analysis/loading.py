@@ -19,7 +19,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from cpg_lab.app.outputs import HYDRA, RESULT, ROLLOUTS, TRIALS
+from cpg_lab.app.outputs import FIRST_HYDRA, HYDRA, IDENTITY, RESULT, ROLLOUTS, TRIALS
 
 SLOTS = ("FE_I", "AA_I", "FE_T", "ROT_T")
 SIZES = ("small", "medium", "large")
@@ -411,6 +411,44 @@ def _run_ids(dirs: list[Path]) -> list[str]:
     return [i if i != "." else r.name for i, r in zip(ids, res)]
 
 
+def same_numbers_key(d: Path) -> str | None:
+    """What decides a run's numbers: its identity (``run_config/identity.yaml``, written by
+    cpg_lab/app/experiment.py) less its ``experiment_name``. Two runs with the same key give the same
+    numbers, bit for bit (the same config and seed), whatever sweep ran them. None without the file."""
+    f = d / FIRST_HYDRA / IDENTITY
+    try:
+        ident = OmegaConf.to_container(OmegaConf.load(f)) if f.is_file() else None
+    except Exception:
+        return None
+    if not isinstance(ident, dict):
+        return None
+    ident.pop("experiment_name", None)
+    return json.dumps(ident, sort_keys=True, default=str)
+
+
+def _drop_copies(read: list, quiet: bool) -> tuple[list, list]:
+    """Of runs with the same ``same_numbers_key`` keep one (finished first, then the most trials,
+    then the first found) so that a mean over seeds does not count one run twice; the others are
+    returned as skipped (folder, reason)."""
+    groups: dict = {}
+    for item in read:
+        groups.setdefault(item[3], []).append(item)
+    keep, skipped = [], []
+    for key, items in groups.items():
+        if key is None or len(items) == 1:
+            keep += items
+            continue
+        first = max(items, key=lambda it: (it[1]["finished"], len(it[2]), -read.index(it)))
+        keep.append(first)
+        for it in items:
+            if it is not first:
+                why = f"same config and seed as {first[0]} (the same numbers): not counted twice"
+                skipped.append((str(it[0]), why))
+                if not quiet:
+                    print(f"analysis: skipped run folder {it[0]}: {why}")
+    return sorted(keep, key=read.index), skipped
+
+
 def load_runs(paths, quiet: bool = False) -> Runs:
     """Read every run folder under ``paths`` (str, Path or a list of them).
 
@@ -428,7 +466,7 @@ def load_runs(paths, quiet: bool = False) -> Runs:
     if not dirs:
         raise NoRunsError(f"no run folders (.hydra/config.yaml) under {', '.join(map(str, paths))}")
     ids = _run_ids(dirs)
-    infos, trial_parts, skipped, configs = [], [], [], {}
+    read, skipped = [], []
     for rid, d in zip(ids, dirs):
         try:
             info, trials, cfg = _read_run(d)
@@ -438,9 +476,12 @@ def load_runs(paths, quiet: bool = False) -> Runs:
                 print(f"analysis: skipped run folder {d}: {e}")
             continue
         info["run"] = rid
-        infos.append(info)
-        trial_parts.append(trials)
-        configs[rid] = cfg
+        read.append((d, info, trials, same_numbers_key(d), cfg))
+    read, copies = _drop_copies(read, quiet)
+    skipped += copies
+    infos = [it[1] for it in read]
+    trial_parts = [it[2] for it in read]
+    configs = {it[1]["run"]: it[4] for it in read}
     if not infos:
         raise NoRunsError("no readable run folders under " + ", ".join(map(str, paths))
                           + f" ({len(skipped)} skipped)")

@@ -27,8 +27,9 @@ def smoke(tmp_path_factory):
     # An interrupted run: a copy of a finished one without its result.json (as a kill leaves it).
     done = sweep / "cpg=H,object=cube_large,seed=1"
     shutil.copytree(done, sweep / "cpg=H,object=cube_large,seed=2")
-    cfg = (sweep / "cpg=H,object=cube_large,seed=2" / ".hydra" / "config.yaml")
-    cfg.write_text(cfg.read_text().replace("seed: 1", "seed: 2"))
+    for f in (".hydra/config.yaml", "run_config/config.yaml", "run_config/identity.yaml"):
+        cfg = sweep / "cpg=H,object=cube_large,seed=2" / f
+        cfg.write_text(cfg.read_text().replace("seed: 1", "seed: 2"))
     (sweep / "cpg=H,object=cube_large,seed=2" / "result.json").unlink()
     return sweep
 
@@ -40,6 +41,24 @@ def test_loads_every_run_and_flags_the_interrupted_one(smoke):
     unfinished = runs.runs[~runs.runs["finished"]]
     assert list(unfinished["seed"]) == [2] and list(unfinished["object"]) == ["cube_large"]
     assert len(runs.trials) == 9 * 6 and set(runs.trials.groupby("run").size()) == {6}
+
+
+def test_a_copy_of_a_run_under_another_sweep_is_counted_once(smoke, tmp_path):
+    """The same config and seed run by another experiment (another folder, another experiment_name)
+    gives the same numbers: loaded together, the copy is skipped and named, the means are unchanged."""
+    other = tmp_path / "other_sweep" / "cpg=S,object=sphere_small,seed=0"
+    shutil.copytree(smoke / "cpg=S,object=sphere_small,seed=0", other)
+    ident = other / "run_config" / "identity.yaml"
+    assert "experiment_name: smoke" in ident.read_text()
+    ident.write_text(ident.read_text().replace("experiment_name: smoke", "experiment_name: other"))
+    runs = analysis.load_runs([smoke, tmp_path / "other_sweep"], quiet=True)
+    assert len(runs.runs) == 9 and [Path(d) for d, _why in runs.skipped] == [other]
+    assert "same config and seed as" in runs.skipped[0][1]
+    t = analysis.final_reward_table(runs).set_index(["object", "cpg"])
+    assert t.loc[("sphere_small", "S"), "n"] == 2
+    # another seed is another run, however alike the rest
+    ident.write_text(ident.read_text().replace("seed: 0", "seed: 7"))
+    assert len(analysis.load_runs([smoke, tmp_path / "other_sweep"], quiet=True).runs) == 10
 
 
 def test_final_rewards_match_the_runs_and_skip_the_interrupted_one(smoke):
