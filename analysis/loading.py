@@ -427,26 +427,23 @@ def same_numbers_key(d: Path) -> str | None:
 
 
 def _drop_copies(read: list, quiet: bool) -> tuple[list, list]:
-    """Of runs with the same ``same_numbers_key`` keep one (finished first, then the most trials,
-    then the first found) so that a mean over seeds does not count one run twice; the others are
-    returned as skipped (folder, reason)."""
+    """Of the runs read — (folder, info, trials, same_numbers_key, config) — with the same key keep
+    one (finished first, then the most trials, then the first found) so that a mean over seeds does
+    not count one run twice; the others are returned as skipped (folder, reason)."""
     groups: dict = {}
-    for item in read:
-        groups.setdefault(item[3], []).append(item)
+    for i, (_d, _info, _trials, key, _cfg) in enumerate(read):
+        groups.setdefault(i if key is None else key, []).append(i)
     keep, skipped = [], []
-    for key, items in groups.items():
-        if key is None or len(items) == 1:
-            keep += items
-            continue
-        first = max(items, key=lambda it: (it[1]["finished"], len(it[2]), -read.index(it)))
-        keep.append(first)
-        for it in items:
-            if it is not first:
-                why = f"same config and seed as {first[0]} (the same numbers): not counted twice"
-                skipped.append((str(it[0]), why))
+    for members in groups.values():
+        kept = max(members, key=lambda i: (read[i][1]["finished"], len(read[i][2]), -i))
+        keep.append(kept)
+        for i in members:
+            if i != kept:
+                why = f"same config and seed as {read[kept][0]} (the same numbers): not counted twice"
+                skipped.append((str(read[i][0]), why))
                 if not quiet:
-                    print(f"analysis: skipped run folder {it[0]}: {why}")
-    return sorted(keep, key=read.index), skipped
+                    print(f"analysis: skipped run folder {read[i][0]}: {why}")
+    return [read[i] for i in sorted(keep)], skipped
 
 
 def load_runs(paths, quiet: bool = False) -> Runs:
