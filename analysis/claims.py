@@ -23,7 +23,8 @@ import pandas as pd
 
 from . import paper_values
 from .figures.common import cpg_label, hand_label
-from .loading import SIZES, SPLIT_KEYS, cpg_key, cpg_sort_key, split_groups, split_label, varying_split_keys
+from .loading import (SIZES, SPLIT_KEYS, cpg_key, cpg_sort_key, rows_at, split_groups, split_label,
+                      varying_split_keys)
 from .tables import write_csv_and_markdown
 
 MIXTURE_L1 = 0.5     # of 2: a quarter of the way from one mixture to a disjoint one
@@ -184,8 +185,7 @@ def speed_checks(summary: pd.DataFrame | None, mixtures: pd.DataFrame | None) ->
         if mixtures is not None and len(mixtures):
             m = mixtures[(mixtures["hand"].map(paper_values.paper_hand) == hand) & (mixtures["n"] >= 2)]
             if len(m):
-                fr = m["final_rewards"].map(lambda v: np.array([float(x) for x in v.split()]))
-                same = fr.map(lambda v: v.max() > 0 and (v.max() - v.min()) <= SAME_REWARD * v.max())
+                same = m["reward_spread"] <= SAME_REWARD
                 diff = m["max_gate_distance"] >= MIXTURE_L1
                 out.append(_check(4, f"{name}: CPG-H's seeds end on different gate mixtures (L1 ≥ {MIXTURE_L1})",
                                   diff.tolist(), f"largest L1 per object {m['max_gate_distance'].min():.2f}–"
@@ -211,17 +211,6 @@ def _cells(rows: pd.DataFrame, column: str) -> pd.DataFrame:
                          "value": rows[column].astype(float)}).dropna(subset=["hand"])
 
 
-def _at(df: pd.DataFrame | None, levels: dict) -> pd.DataFrame | None:
-    """The rows of ``df`` at the SPLIT_KEYS ``levels``."""
-    if df is None or df.empty:
-        return df
-    keep = pd.Series(True, index=df.index)
-    for k, v in levels.items():
-        if k in df:
-            keep &= df[k].eq(v) | (df[k].isna() & pd.isna(v))
-    return df[keep]
-
-
 def claims_table(table: pd.DataFrame, speed_summary: pd.DataFrame | None = None,
                  mixtures: pd.DataFrame | None = None, finger_use: pd.DataFrame | None = None) -> pd.DataFrame:
     """One row per check and SPLIT_KEYS levels: ``holds`` of ``of`` here, and the paper's own count
@@ -231,10 +220,11 @@ def claims_table(table: pd.DataFrame, speed_summary: pd.DataFrame | None = None,
         return pd.DataFrame(columns=COLUMNS)
     keys = sorted({k for _h, t in table.groupby("hand") for k in varying_split_keys(t)}, key=SPLIT_KEYS.index)
     for levels, t in split_groups(table, keys):
-        ours = reward_checks(_cells(t, "mean")) + finger_checks(_cells(t, "mean"), _at(finger_use, levels))
+        cells = _cells(t, "mean")
+        ours = reward_checks(cells) + finger_checks(cells, rows_at(finger_use, levels))
         paper = {(c["claim"], c["check"]): c for c in reward_checks(_cells(t[t["mean"].notna()], "paper"))}
         if speed_summary is not None and len(speed_summary):
-            ours += speed_checks(_at(speed_summary, levels), _at(mixtures, levels))
+            ours += speed_checks(rows_at(speed_summary, levels), rows_at(mixtures, levels))
         ours.sort(key=lambda c: c["claim"])   # stable: the checks of a claim in the order made
         for c in ours:
             p = paper.get((c["claim"], c["check"]), {})

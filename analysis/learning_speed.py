@@ -24,8 +24,8 @@ import numpy as np
 import pandas as pd
 
 from .figures.common import cpg_label, hand_label, moving_average, objects_of
-from .loading import (FINAL_FRACTION, SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, rows_for_window,
-                      split_groups, split_label, trials_per_row, varying_split_keys)
+from .loading import (FINAL_FRACTION, SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, rows_at,
+                      rows_for_window, split_groups, split_label, trials_per_row, varying_split_keys)
 from .tables import write_csv_and_markdown
 
 EARLY_FRACTION = 0.2
@@ -132,8 +132,7 @@ def speed_summary(runs: Runs, per_run: pd.DataFrame, window: int = 50) -> pd.Dat
             continue
         best = single.loc[single["final_reward"].idxmax()]
         level = HALF * min(h["final_reward"].iloc[0], best["final_reward"])
-        rr = per_run[np.logical_and.reduce([per_run[k].eq(v) | (per_run[k].isna() & pd.isna(v))
-                                            for k, v in zip(block, lv)])]
+        rr = rows_at(per_run, dict(zip(block, lv)))
         th = mean_trials_to(rr[rr["cpg"] == h["cpg"].iloc[0]], level)
         tb = mean_trials_to(rr[rr["cpg"] == best["cpg"]], level)
         i = h.index[0]
@@ -146,7 +145,7 @@ def speed_summary(runs: Runs, per_run: pd.DataFrame, window: int = 50) -> pd.Dat
 
 def gate_mixtures(per_run: pd.DataFrame) -> pd.DataFrame:
     """Per hand × object (× levels) with a finished CPG-H run: its seeds' final rewards and gate
-    vectors and, from two seeds on, the reward's relative spread (std / mean) and the largest L1
+    vectors and, from two seeds on, the reward's CV (std / mean) and spread ((max − min) / max), the largest L1
     distance between two seeds' gate vectors (``max_gate_distance``) with the pair it is between."""
     cols = [f"gate.{j}" for j in GATES]
     if per_run.empty or not all(c in per_run for c in cols):
@@ -165,6 +164,8 @@ def gate_mixtures(per_run: pd.DataFrame) -> pd.DataFrame:
                      "final_rewards": " ".join(f"{x:.2f}" for x in fr),
                      "gates": " | ".join(" ".join(f"{j}{x:.2f}" for j, x in zip(GATES, v)) for v in g),
                      "reward_cv": float(np.std(fr, ddof=1) / np.mean(fr)) if len(fr) > 1 and np.mean(fr) else np.nan,
+                     "reward_spread": (float((fr.max() - fr.min()) / fr.max()) if len(fr) > 1 and fr.max() > 0
+                                       else np.nan),
                      "max_gate_distance": d,
                      "pair": f"{b['seed'].iloc[a]}–{b['seed'].iloc[c]}" if pairs else ""})
     return pd.DataFrame(rows)

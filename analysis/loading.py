@@ -187,6 +187,18 @@ def split_groups(df: pd.DataFrame, keys=SPLIT_KEYS):
     return sorted(groups, key=lambda kg: [_level_key(k, kg[0][k]) for k in keys])
 
 
+def rows_at(df: pd.DataFrame | None, levels: dict) -> pd.DataFrame | None:
+    """The rows of ``df`` whose columns equal ``levels`` ({column: value}; NaN matches NaN; a column
+    ``df`` lacks is not asked). None or an empty frame comes back as it is."""
+    if df is None or df.empty:
+        return df
+    keep = pd.Series(True, index=df.index)
+    for k, v in levels.items():
+        if k in df:
+            keep &= df[k].eq(v) | (df[k].isna() & pd.isna(v))
+    return df[keep]
+
+
 def split_label(levels: dict, keys=SPLIT_KEYS) -> str:
     """'cma_es', 'scale 1.62', 'opposition fixed', joined by ', ' — only for ``keys``."""
     out = []

@@ -121,6 +121,7 @@ def test_gate_mixtures_of_two_seeds(speed_runs):
     assert row["gates"] == "S0.10 M0.10 C0.80 | S0.10 M0.70 C0.20"
     fr = [analysis.final_reward(curve(*CURVES[("sphere", "small")]["H"], k)) for k in (0, 1)]
     assert row["reward_cv"] == pytest.approx(np.std(fr, ddof=1) / np.mean(fr), rel=1e-5)
+    assert row["reward_spread"] == pytest.approx((max(fr) - min(fr)) / max(fr), rel=1e-5)
 
 
 def test_downsampled_copies_give_the_same_speeds(speed_dir, tmp_path):

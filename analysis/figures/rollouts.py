@@ -29,6 +29,11 @@ def _chosen_rollouts(runs: Runs, hand, obj, pick="median", trial=None):
             yield info, ro
 
 
+def _rollout_time(ro: pd.DataFrame) -> np.ndarray:
+    """A rollout's time column (s); from its steps at the control step of 0.01 s if it has none."""
+    return (ro["t"] if "t" in ro.columns else ro["step"] * 0.01).to_numpy()
+
+
 def _title(hand, obj_row) -> str:
     return f"{hand_label(hand)}, {obj_row['size']} {obj_row['shape']}"
 
@@ -41,11 +46,11 @@ def contact_data(runs: Runs, hand, obj, pick="median", trial=None) -> pd.DataFra
     for info, ro in _chosen_rollouts(runs, hand, obj, pick, trial):
         if "contact" not in ro.columns:
             continue
-        t = ro["t"] if "t" in ro.columns else ro["step"] * 0.01
+        t = _rollout_time(ro)
         parts.append(pd.DataFrame({
             "run": info["run"], "cpg": info["cpg"], "seed": info["seed"],
             "rollout_trial": ro["rollout_trial"].to_numpy(), "step": ro["step"].to_numpy(),
-            "t": t.to_numpy(), "contact": ro["contact"].to_numpy().astype(int),
+            "t": t, "contact": ro["contact"].to_numpy().astype(int),
             "size": info["size"], "shape": info["shape"]}))
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(
         columns=["run", "cpg", "seed", "rollout_trial", "step", "t", "contact", "size", "shape"])
@@ -103,7 +108,7 @@ def finger_use_data(runs: Runs) -> pd.DataFrame:
         if ro is None or "contact" not in ro.columns or not len(ro):
             continue
         c = ro["contact"].to_numpy().astype(int).clip(0, 3)
-        t = (ro["t"] if "t" in ro.columns else ro["step"] * 0.01).to_numpy(dtype=float)
+        t = _rollout_time(ro).astype(float)
         dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.01
         duration = len(c) * dt
         alt = finger_alternations(c)
@@ -223,7 +228,7 @@ def joint_data(runs: Runs, hand, obj, pick="median", trial=None, slots=SLOTS) ->
     """Per chosen run × slot × step: desired and real joint angle (degrees)."""
     parts = []
     for info, ro in _chosen_rollouts(runs, hand, obj, pick, trial):
-        t = ro["t"] if "t" in ro.columns else ro["step"] * 0.01
+        t = _rollout_time(ro)
         for s in slots:
             if f"q.{s}" not in ro.columns:
                 continue
@@ -231,7 +236,7 @@ def joint_data(runs: Runs, hand, obj, pick="median", trial=None, slots=SLOTS) ->
             parts.append(pd.DataFrame({
                 "run": info["run"], "cpg": info["cpg"], "seed": info["seed"], "slot": s,
                 "label": slot_label(s, info.get("thumb_opposition")),
-                "step": ro["step"].to_numpy(), "t": t.to_numpy(),
+                "step": ro["step"].to_numpy(), "t": t,
                 "q_des": np.degrees(np.asarray(qd, dtype=float)),
                 "q": np.degrees(ro[f"q.{s}"].to_numpy(dtype=float)),
                 "size": info["size"], "shape": info["shape"]}))
