@@ -13,8 +13,39 @@ from .figures import gates as fg
 from .figures import learners as fl
 from .figures import rewards as fr
 from .figures import rollouts as fro
-from .figures.common import objects_of, save, slug
+from .figures.common import DETAILS, detail_figures, save, slug
 from .loading import Runs, cpg_key
+from .paper_values import PAPER_FIGURES, paper_hand
+
+
+def _which(details) -> str:
+    """draw_all's ``details``: True / False as "all" / "none", or one of figures.common.DETAILS."""
+    which = ("all" if details else "none") if isinstance(details, bool) else details
+    if which not in DETAILS:
+        raise ValueError(f"details must be one of {', '.join(DETAILS)} (or True / False), not {details!r}")
+    return which
+
+
+def detail_figure(runs: Runs, hand, kind, obj, window: int = 50, pick="median"):
+    """(data, figure) of one per-object figure, kind in figures.common.DETAIL_KINDS; figure None
+    where the runs have nothing to draw."""
+    if kind == "gates":
+        d = fg.gate_data(runs, hand, obj, window)
+        return d, (fg.plot_gates(d, hand, window) if len(d) else None)
+    data_fn, plot_fn = fro.ROLLOUT_FIGURES[kind]
+    d = data_fn(runs, hand, obj, pick)
+    return d, (plot_fn(d, hand) if len(d) else None)
+
+
+def paper_figure_index(runs: Runs, done: dict) -> pd.DataFrame:
+    """The paper's result figures (Figs 5–18) beside the files of ours that redraw them (``done``:
+    draw_all's {name: {"files": ...}}): one row per paper figure, ``ours`` empty where none was drawn."""
+    rows = []
+    for f in PAPER_FIGURES:
+        ours = [p.name for hand in runs.hands if paper_hand(hand) == f.hand
+                for p in done.get(slug(f.kind, hand, f.object), {}).get("files", [])]
+        rows.append({"figure": f.number, "shows": f.shows, "ours": ", ".join(ours)})
+    return pd.DataFrame(rows)
 
 
 def _gif_run(runs: Runs):
@@ -28,12 +59,15 @@ def _gif_run(runs: Runs):
 
 
 def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=("png", "pdf"),
-             pick="median", gif: bool = True, details: bool = True, quiet: bool = False) -> dict:
+             pick="median", gif: bool = True, details: bool | str = True, quiet: bool = False) -> dict:
     """Write all tables and figures into ``out_dir``.
 
     Returns {name: {"files": [Path, ...], "data": DataFrame}} — the data each figure draws.
-    ``details``: also the per-object rollout figures (contacts, fingertips, joints) and gates.
+    ``details``: which per-object figures (contacts, fingertips, joints, gates) — "all" (or True):
+    every object; "paper": those of the paper's figures (figures.common.detail_figures); "none" (or
+    False): none. ``paper_figures.md`` lists the paper's Figs 5–18 beside the files drawn for them.
     """
+    which = _which(details)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     done: dict = {}
@@ -58,6 +92,11 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
         csv = out_dir / "finger_use.csv"
         fingers.to_csv(csv, index=False, float_format="%.4f")
         put("finger_use", [csv], fingers)
+    rhythms = fro.joint_rhythm_data(runs)
+    if len(rhythms):
+        csv = out_dir / "joint_rhythm.csv"
+        rhythms.to_csv(csv, index=False, float_format="%.4f")
+        put("joint_rhythm", [csv], rhythms)
     speed = {k: done[k]["data"] if k in done else None for k in ("learning_speed", "gate_mixtures")}
     for name, files, data in claims.draw_claims(table, out_dir, speed["learning_speed"],
                                                 speed["gate_mixtures"], fingers):  # SPEC §5 claims 1–4
@@ -71,20 +110,11 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
         fig = fr.plot_reward_curves(d, hand, window, band, runs.runs[runs.runs["hand"] == hand])
         put(f"reward_curves_{hand}", save(fig, out_dir, slug("reward_curves", hand), formats), d)
 
-        if not details:
-            continue
-        for obj, _size, _shape in objects_of(runs.runs[runs.runs["hand"] == hand]):
-            for kind, data_fn, plot_fn in (("contacts", fro.contact_data, fro.plot_contacts),
-                                           ("fingertips", fro.fingertip_data, fro.plot_fingertips),
-                                           ("joints", fro.joint_data, fro.plot_joints)):
-                d = data_fn(runs, hand, obj, pick)
-                if len(d):
-                    name = slug(kind, hand, obj)
-                    put(name, save(plot_fn(d, hand), out_dir, name, formats), d)
-            d = fg.gate_data(runs, hand, obj, window)
-            if len(d):
-                name = slug("gates", hand, obj)
-                put(name, save(fg.plot_gates(d, hand, window), out_dir, name, formats), d)
+        for kind, obj, _numbers in detail_figures(runs.runs, hand, which):
+            d, fig = detail_figure(runs, hand, kind, obj, window, pick)
+            if fig is not None:
+                name = slug(kind, hand, obj)
+                put(name, save(fig, out_dir, name, formats), d)
 
     for name, files, data in fl.draw_learners(runs, out_dir, window, band, formats):  # several learners
         put(name, files, data)
@@ -107,6 +137,12 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
             p = animate_rollout(runs, run, out_dir / f"{slug('rollout', run)}.gif", quiet=quiet)
             if p is not None:
                 put("animation", [p], pd.DataFrame({"run": [run]}))
+    index = paper_figure_index(runs, done)
+    if (index["ours"] != "").any():
+        md = out_dir / "paper_figures.md"
+        md.write_text("| paper | what it shows | ours |\n|---|---|---|\n" + "".join(
+            f"| Fig {r.figure} | {r.shows} | {r.ours or '—'} |\n" for r in index.itertuples()))
+        put("paper_figures", [md], index)
     if not quiet:
         n = sum(len(v["files"]) for v in done.values())
         print(f"analysis: {n} files in {out_dir} ({time.perf_counter() - t0:.1f} s)")

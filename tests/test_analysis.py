@@ -346,6 +346,70 @@ def test_out_vector_beside_table5(small):
     assert "Table 5" in fig.axes[0].get_title() and fig.axes[0].get_ylabel() == "out (normalised)"
 
 
+def test_rhythm_of_a_known_oscillation():
+    t = np.arange(150) * 0.01
+    centre, amplitude, freq = rollouts.rhythm(0.6 + 0.2 * np.sin(2 * np.pi * 3.7 * t + 0.4), t)
+    assert centre == pytest.approx(0.6, abs=0.01) and amplitude == pytest.approx(0.2, abs=0.002)
+    assert freq == pytest.approx(3.7, rel=0.005)
+    c, a, f = rollouts.rhythm(np.full(150, 0.3), t)          # held still: a centre, no rhythm
+    assert (c, a) == (pytest.approx(0.3), 0.0) and math.isnan(f)
+
+
+def test_joint_rhythm_reads_the_settled_second_half(tmp_path):
+    """The synthetic out is r(c + cos 2πνt) with r, c rising to 0.43, 1.27 (time constant 15 steps)
+    and ν = 5.5 Hz: on the rollout's second half, centre 0.43·1.27, amplitude 0.43, 5.5 Hz."""
+    syn.write_run(tmp_path / "0", "dlr", "sphere", "small", "C", 0, 40, rollout_trials=[39])
+    syn.write_run(tmp_path / "1", "dlr", "sphere", "small", "H", 0, 40, rollout_trials=[39], finished=False)
+    d = rollouts.joint_rhythm_data(analysis.load_runs(tmp_path, quiet=True))
+    assert len(d) == 4 and set(d["cpg"]) == {"C"}                  # finished runs only, a row per slot
+    assert set(d.loc[d["slot"] == "ROT_T", "label"]) == {"ROT_T (AA_T)"}
+    assert np.allclose(d["centre"], 0.43 * 1.27, atol=0.01) and np.allclose(d["amplitude"], 0.43, atol=0.01)
+    assert np.allclose(d["frequency_hz"], 5.5, rtol=0.01)
+    whole = rollouts.joint_rhythm_data(analysis.load_runs(tmp_path, quiet=True), settled=1.0)
+    assert (whole["centre"] < d["centre"]).all()                   # the start, still rising, pulls it down
+
+
+def test_detail_figures_all_paper_none():
+    from analysis.figures.common import DETAIL_KINDS, detail_figures
+    runs_df = pd.DataFrame({"hand": ["icub", "icub", "dlr", "dlr"],
+                            "object": ["sphere_large", "cube_small", "sphere_small", "sphere_large"],
+                            "size": ["large", "small", "small", "large"],
+                            "shape": ["sphere", "cube", "sphere", "sphere"]})
+    every = detail_figures(runs_df, "icub", "all")
+    assert [(k, o) for k, o, _ in every] == [(k, o) for o in ("cube_small", "sphere_large") for k in DETAIL_KINDS]
+    assert dict(((k, o), n) for k, o, n in every)[("contacts", "sphere_large")] == (6,)
+    assert detail_figures(runs_df, "dlr", "paper") == [
+        ("contacts", "sphere_large", (11,)), ("fingertips", "sphere_large", (12,)),
+        ("joints", "sphere_large", (13,)), ("gates", "sphere_small", (17, 18))]
+    # the iCub's paper objects here: the large sphere's contacts (Fig 6) alone
+    assert detail_figures(runs_df, "icub", "paper") == [("contacts", "sphere_large", (6,))]
+    other = runs_df.assign(object=["cylinder_medium"] * 4, size="medium", shape="cylinder")
+    assert detail_figures(other, "icub", "paper") == [(k, "cylinder_medium", ()) for k in DETAIL_KINDS]
+    assert detail_figures(runs_df, "icub", "none") == []
+    with pytest.raises(ValueError, match="details must be one of all, paper, none"):
+        detail_figures(runs_df, "icub", "some")
+
+
+def test_draw_all_paper_figures_only(small, tmp_path):
+    r = analysis.load_runs(small, quiet=True)
+    with pytest.raises(ValueError, match="details must be one of"):
+        analysis.draw_all(r, tmp_path / "bad", gif=False, details="paper-only", quiet=True)
+    assert not (tmp_path / "bad").exists()                          # refused before anything is written
+    done = analysis.draw_all(r, tmp_path / "p", window=5, gif=False, details="paper", formats=("png",), quiet=True)
+    rollout_figures = {n for n in done if n.startswith(("contacts", "fingertips", "joints", "gates"))}
+    # DLR: the large sphere's Figs 11–13 and the small sphere's gates (17–18); the iCub's single run
+    # (large cube, CPG-C) is none of the paper's objects: its first object, every kind but gates (no H)
+    assert rollout_figures == {"contacts_dlr_sphere_large", "fingertips_dlr_sphere_large", "joints_dlr_sphere_large",
+                               "gates_dlr_sphere_small", "contacts_icub_cube_large", "fingertips_icub_cube_large",
+                               "joints_icub_cube_large"}
+    md = (tmp_path / "p" / "paper_figures.md").read_text().splitlines()
+    assert md[0] == "| paper | what it shows | ours |" and len(md) == 2 + 14
+    assert "| Fig 5 | iCub reward over 5000 trials, nine objects, four CPGs | reward_curves_icub.png |" in md
+    assert any(line.startswith("| Fig 6 |") and line.endswith("| — |") for line in md)   # no iCub large sphere
+    assert any(line.startswith("| Fig 18 |") and line.endswith("| gates_dlr_sphere_small.png |") for line in md)
+    assert set(done["paper_figures"]["data"]["figure"]) == set(range(5, 19))
+
+
 # --- draw_all, CLI ----------------------------------------------------------------------------
 
 def test_draw_all_writes_every_figure(small, tmp_path, capsys):
@@ -377,7 +441,7 @@ def test_cli_several_paths_into_out(small, tmp_path):
         "final_reward.csv", "final_reward.md", "final_reward_dlr.png", "final_reward_icub.png",
         "reward_curves_dlr.png", "reward_curves_icub.png", "out_vector.csv", "out_vector.png",
         "learning_speed.csv", "learning_speed.md", "gate_mixtures.csv", "claims.csv", "claims.md",
-        "finger_use.csv"}
+        "finger_use.csv", "joint_rhythm.csv", "paper_figures.md"}
     assert not (small / "dlr" / "figures").exists()
 
 

@@ -16,12 +16,15 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from ..loading import CPG_ORDER, SHAPES, SIZES, Runs, cpg_key, cpg_sort_key  # noqa: E402
+from ..paper_values import PAPER_FIGURES, paper_hand  # noqa: E402
 
 CPG_COLOURS = {"S": "tab:green", "M": "tab:orange", "C": "tab:blue", "H": "tab:red"}
 GATE_COLOURS = {"C": "tab:blue", "M": "tab:orange", "S": "tab:green"}
 FINGER_COLOURS = {"index": "tab:blue", "thumb": "tab:red"}
 HAND_LABELS = {"icub": "iCub", "dlr": "DLR/HIT II"}
 CONTACT_STATES = ("none", "index", "thumb", "both")
+DETAIL_KINDS = ("contacts", "fingertips", "joints", "gates")     # the per-object figures
+DETAILS = ("all", "paper", "none")
 
 
 def cpg_colour(name) -> str:
@@ -69,6 +72,27 @@ def objects_of(runs_df: pd.DataFrame) -> list[tuple[str, str, str]]:
     objs = objs.assign(_r=objs["size"].map(sizes.index), _c=objs["shape"].map(shapes.index))
     objs = objs.sort_values(["_r", "_c", "object"])
     return list(objs[["object", "size", "shape"]].itertuples(index=False, name=None))
+
+
+def detail_figures(runs_df: pd.DataFrame, hand, which="all") -> list[tuple[str, str, tuple[int, ...]]]:
+    """The per-object figures to draw for ``hand``: (kind, object, numbers of the paper's figures it
+    redraws), kind in DETAIL_KINDS. ``which``: "all" — every object run, every kind; "paper" — the
+    paper's Figs 6–9 and 11–18 whose object was run (if none was, every kind of the hand's first object,
+    so that a folder without the paper's objects still shows one); "none" — nothing."""
+    if which not in DETAILS:
+        raise ValueError(f"details must be one of {', '.join(DETAILS)}, not {which!r}")
+    objs = [o for o, _, _ in objects_of(runs_df[runs_df["hand"] == hand])]
+    paper = [f for f in PAPER_FIGURES if f.hand == paper_hand(hand) and f.kind in DETAIL_KINDS]
+    numbers = {}
+    for f in paper:
+        numbers.setdefault((f.kind, f.object), []).append(f.number)
+    if which == "none" or not objs:
+        return []
+    if which == "all" or not any(o in objs for _k, o in numbers):
+        pairs = [(k, o) for o in (objs if which == "all" else objs[:1]) for k in DETAIL_KINDS]
+    else:
+        pairs = [(k, o) for k, o in numbers if o in objs]
+    return [(k, o, tuple(numbers.get((k, o), ()))) for k, o in pairs]
 
 
 def slug(*parts) -> str:
