@@ -33,11 +33,16 @@ HAND_SCALE_DEFAULT = 1.0    # cpg_lab/config/schema.py HandConfig.scale
 OPPOSITION_DEFAULT = "active"   # cpg_lab/config/schema.py ThumbConfig.opposition
 HINGE_DAMPING_DEFAULT = 0.0      # cpg_lab/config/schema.py ObjectConfig.hinge_damping (N·m·s/rad)
 INITIAL_PHASE_DEFAULT = "zero"   # conf/cpg/*.yaml initial_phase (cpg_lab/cpg/network.py)
+FRICTION_DEFAULT = 1.0           # cpg_lab/config/schema.py ObjectConfig.friction
 # Besides hand × object × CPG, what the final-reward table and the reward curves keep apart (issue 7):
-# runs of another learner, hand size, thumb mode, hinge damping or initial phase (modelling ablations,
-# issue 6) are never averaged together. The one place to add a key; ``split_groups`` orders the levels,
-# ``split_label`` names them.
-SPLIT_KEYS = ("learner", "hand_scale", "opposition", "hinge_damping", "initial_phase")
+# runs of another learner, hand size, thumb mode, hinge damping, initial phase or object friction
+# (modelling ablations, issue 6) are never averaged together. The one place to add a key (with its
+# default in SPLIT_DEFAULTS and its column in _read_run); ``split_groups`` orders the levels (the
+# default first), ``split_label`` names them.
+SPLIT_KEYS = ("learner", "hand_scale", "opposition", "hinge_damping", "initial_phase", "friction")
+SPLIT_DEFAULTS = {"hand_scale": HAND_SCALE_DEFAULT, "opposition": OPPOSITION_DEFAULT,
+                  "hinge_damping": HINGE_DAMPING_DEFAULT, "initial_phase": INITIAL_PHASE_DEFAULT,
+                  "friction": FRICTION_DEFAULT}
 LEARNER_ORDER = ("actor_critic", "cma_es", "random_search")
 ROWS_COLUMN = "trials_in_row"     # downsampled trials (analysis/downsample.py): trials per row
 CURRICULUM_OBJECT = "curriculum"   # the ``object`` key of a run trained across objects (+ ``held_out``)
@@ -160,15 +165,13 @@ def rollout_files(run_dir: Path) -> list[tuple[int, Path]]:
 
 def _level_key(key: str, v):
     if key == "learner":
-        return (LEARNER_ORDER.index(v) if v in LEARNER_ORDER else len(LEARNER_ORDER), str(v))
-    named_default = {"opposition": OPPOSITION_DEFAULT, "initial_phase": INITIAL_PHASE_DEFAULT}
-    if key in named_default:
-        return (0 if v == named_default[key] else 1, str(v))
+        return (LEARNER_ORDER.index(v) if v in LEARNER_ORDER else len(LEARNER_ORDER), 0.0, str(v))
+    first = 0 if key in SPLIT_DEFAULTS and v == SPLIT_DEFAULTS[key] else 1
     try:
         f = float(v)
-        return (0, f) if f == f else (1, 0.0)
+        return (first, 0, f) if f == f else (first, 2, 0.0)
     except (TypeError, ValueError):
-        return (1, str(v))
+        return (first, 1, str(v))
 
 
 def varying_split_keys(df: pd.DataFrame) -> list[str]:
@@ -178,7 +181,8 @@ def varying_split_keys(df: pd.DataFrame) -> list[str]:
 
 def split_groups(df: pd.DataFrame, keys=SPLIT_KEYS):
     """[(levels {key: value}, rows)] of ``df`` per combination of ``keys`` (default SPLIT_KEYS), in a
-    fixed order (actor_critic first; scale ascending; opposition active, phases zero first)."""
+    fixed order (actor_critic first; each key's default level first — SPLIT_DEFAULTS — then the others,
+    numbers ascending)."""
     keys = [k for k in keys if k in df.columns]
     if not keys or df.empty:
         return [({}, df)]
@@ -214,6 +218,8 @@ def split_label(levels: dict, keys=SPLIT_KEYS) -> str:
             out.append(f"hinge damping {v:g}" if isinstance(v, (int, float)) else f"hinge damping {v}")
         elif k == "initial_phase":
             out.append(f"phases start {v}")
+        elif k == "friction":
+            out.append(f"friction {v:g}" if isinstance(v, (int, float)) else f"friction {v}")
         else:
             out.append(f"{k} {v}")
     return ", ".join(out)
@@ -384,6 +390,7 @@ def _read_run(d: Path):
         "opposition": str(_select(cfg, "hand.thumb.opposition", None) or OPPOSITION_DEFAULT),
         "hinge_damping": _as_float(_select(cfg, "object.hinge_damping", None), HINGE_DAMPING_DEFAULT),
         "initial_phase": str(_select(cfg, "cpg.initial_phase", None) or INITIAL_PHASE_DEFAULT),
+        "friction": _as_float(_select(cfg, "object.friction", None), FRICTION_DEFAULT),
         "trials_planned": _select(cfg, "trials", None),
         "curriculum": len(cur) > 1,
         "held_out": None if held_out is None else str(held_out),
