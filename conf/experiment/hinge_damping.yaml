@@ -5,7 +5,9 @@
 # (1e-3 N·m·s/rad: ~3× the paper's scale in the 1000-trial ablation, docs/reproduction.md) beside the
 # free one, at equal trials: both hands × small/large sphere and small cube (claims 1–3: iCub > DLR,
 # size trends, H vs C, DLR cubes) × CPG-S, -C, -H × seeds; 2000 trials (as opposition_vs_size).
-# 2 hands × 2 dampings × 3 objects × 3 CPGs = 36 runs a seed, ~1.5 core-hours:
+# 1e-2 (added after scripts/finger_probe.py: the paper's reward scale, where a thumb rhythm added to the
+# index's pays and the best trials alternate) is the third level.
+# 2 hands × 3 dampings × 3 objects × 3 CPGs = 54 runs a seed, ~2.3 core-hours:
 #   scripts/sweep.sh analysis/reference/hinge_damping hinge_damping     (SEEDS="0" for one seed)
 #   python -m analysis outputs/multirun/hinge_damping       (a table section per damping level)
 experiment_name: hinge_damping
@@ -14,7 +16,7 @@ hydra:
   sweeper:
     params:
       hand: icub,dlr
-      object.hinge_damping: 0.0,0.001
+      object.hinge_damping: 0.0,0.001,0.01
       object: sphere_small,sphere_large,cube_small
       cpg: S,C,H
       seed: 0,1,2
