@@ -165,7 +165,7 @@ def rollout_files(run_dir: Path) -> list[tuple[int, Path]]:
 
 def _level_key(key: str, v):
     if key == "learner":
-        return (LEARNER_ORDER.index(v) if v in LEARNER_ORDER else len(LEARNER_ORDER), 0.0, str(v))
+        return (LEARNER_ORDER.index(v) if v in LEARNER_ORDER else len(LEARNER_ORDER), 0, str(v))
     first = 0 if key in SPLIT_DEFAULTS and v == SPLIT_DEFAULTS[key] else 1
     try:
         f = float(v)

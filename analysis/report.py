@@ -13,17 +13,9 @@ from .figures import gates as fg
 from .figures import learners as fl
 from .figures import rewards as fr
 from .figures import rollouts as fro
-from .figures.common import DETAILS, detail_figures, save, slug
+from .figures.common import detail_figures, details_level, save, slug
 from .loading import Runs, cpg_key
 from .paper_values import PAPER_FIGURES, paper_hand
-
-
-def _which(details) -> str:
-    """draw_all's ``details``: True / False as "all" / "none", or one of figures.common.DETAILS."""
-    which = ("all" if details else "none") if isinstance(details, bool) else details
-    if which not in DETAILS:
-        raise ValueError(f"details must be one of {', '.join(DETAILS)} (or True / False), not {details!r}")
-    return which
 
 
 def detail_figure(runs: Runs, hand, kind, obj, window: int = 50, pick="median"):
@@ -67,7 +59,7 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
     every object; "paper": those of the paper's figures (figures.common.detail_figures); "none" (or
     False): none. ``paper_figures.md`` lists the paper's Figs 5–18 beside the files drawn for them.
     """
-    which = _which(details)
+    which = details_level(details)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     done: dict = {}

@@ -74,13 +74,22 @@ def objects_of(runs_df: pd.DataFrame) -> list[tuple[str, str, str]]:
     return list(objs[["object", "size", "shape"]].itertuples(index=False, name=None))
 
 
+def details_level(details) -> str:
+    """One of DETAILS from a ``details`` argument: True / False as "all" / "none"; anything else a
+    ValueError naming the choices."""
+    which = ("all" if details else "none") if isinstance(details, bool) else details
+    if which not in DETAILS:
+        raise ValueError(f"details must be one of {', '.join(DETAILS)} (or True / False), not {details!r}")
+    return which
+
+
 def detail_figures(runs_df: pd.DataFrame, hand, which="all") -> list[tuple[str, str, tuple[int, ...]]]:
     """The per-object figures to draw for ``hand``: (kind, object, numbers of the paper's figures it
     redraws), kind in DETAIL_KINDS. ``which``: "all" — every object run, every kind; "paper" — the
     paper's Figs 6–9 and 11–18 whose object was run (if none was, every kind of the hand's first object,
-    so that a folder without the paper's objects still shows one); "none" — nothing."""
-    if which not in DETAILS:
-        raise ValueError(f"details must be one of {', '.join(DETAILS)}, not {which!r}")
+    so that a folder without the paper's objects still shows one); "none" — nothing (True / False:
+    "all" / "none")."""
+    which = details_level(which)
     objs = [o for o, _, _ in objects_of(runs_df[runs_df["hand"] == hand])]
     paper = [f for f in PAPER_FIGURES if f.hand == paper_hand(hand) and f.kind in DETAIL_KINDS]
     numbers = {}
