@@ -203,6 +203,10 @@ def rows_at(df: pd.DataFrame | None, levels: dict) -> pd.DataFrame | None:
     return df[keep]
 
 
+SPLIT_NAMES = {"learner": "", "hand_scale": "scale", "hinge_damping": "hinge damping",
+               "initial_phase": "phases start"}   # a key's name in labels (the key itself if not here)
+
+
 def split_label(levels: dict, keys=SPLIT_KEYS) -> str:
     """'cma_es', 'scale 1.62', 'opposition fixed', joined by ', ' — only for ``keys``."""
     out = []
@@ -210,18 +214,9 @@ def split_label(levels: dict, keys=SPLIT_KEYS) -> str:
         if k not in levels:
             continue
         v = levels[k]
-        if k == "learner":
-            out.append(str(v))
-        elif k == "hand_scale":
-            out.append(f"scale {v:g}" if isinstance(v, (int, float)) else f"scale {v}")
-        elif k == "hinge_damping":
-            out.append(f"hinge damping {v:g}" if isinstance(v, (int, float)) else f"hinge damping {v}")
-        elif k == "initial_phase":
-            out.append(f"phases start {v}")
-        elif k == "friction":
-            out.append(f"friction {v:g}" if isinstance(v, (int, float)) else f"friction {v}")
-        else:
-            out.append(f"{k} {v}")
+        value = f"{v:g}" if isinstance(v, (int, float)) else str(v)
+        name = SPLIT_NAMES.get(k, k)
+        out.append(f"{name} {value}" if name else value)
     return ", ".join(out)
 
 

@@ -30,13 +30,11 @@ import numpy as np
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT)]
+sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
-from hydra import compose, initialize_config_dir  # noqa: E402
-from omegaconf import OmegaConf  # noqa: E402
+from conftest import compose_config  # noqa: E402  (the real composition of conf/, as benchmarks/ use it)
 
 from analysis.figures.rollouts import finger_alternations  # noqa: E402
-from cpg_lab.config.schema import register_configs  # noqa: E402
 from cpg_lab.sim.hand import DOF_SLOTS  # noqa: E402
 from cpg_lab.sim.simulation import Simulation  # noqa: E402
 
@@ -46,7 +44,7 @@ AMPLITUDE = (0.05, 0.5)    # R: out spans up to R (C + 1) ≤ 1
 CENTRE = (0.0, 1.5)        # C
 
 
-def rhythm(t: np.ndarray, nu: float, amplitude: float, centre: float, phase: float) -> np.ndarray:
+def oscillation(t: np.ndarray, nu: float, amplitude: float, centre: float, phase: float) -> np.ndarray:
     """One DOF's out, clip(R (C + cos(2π ν t + φ)), 0, 1) — Eq. 3's form with a settled oscillator."""
     return np.clip(amplitude * (centre + np.cos(2 * math.pi * nu * t + phase)), 0.0, 1.0)
 
@@ -65,7 +63,7 @@ def outs(params: dict, t: np.ndarray) -> np.ndarray:
     o = np.zeros((len(t), len(DOF_SLOTS)))
     for i, s in enumerate(DOF_SLOTS):
         if f"R.{s}" in params:
-            o[:, i] = rhythm(t, params["nu"], params[f"R.{s}"], params[f"C.{s}"], params[f"phi.{s}"])
+            o[:, i] = oscillation(t, params["nu"], params[f"R.{s}"], params[f"C.{s}"], params[f"phi.{s}"])
     return o
 
 
@@ -75,10 +73,7 @@ def trial(sim: Simulation, params: dict, t: np.ndarray) -> dict:
 
 
 def probe(hand: str, obj: str, samples: int, top: int, added: int, seed: int, overrides=()) -> pd.DataFrame:
-    register_configs()
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=[f"hand={hand}", f"object={obj}", *overrides])
-    OmegaConf.set_struct(cfg, False)
+    cfg = compose_config([f"hand={hand}", f"object={obj}", *overrides])
     sim = Simulation(cfg)
     t = np.arange(sim.steps) * float(cfg.controller.control_dt)
     rng = np.random.default_rng([seed, sum(map(ord, hand + obj))])
