@@ -10,6 +10,11 @@ does:
 - ``early_reward``: the mean reward over the first ``EARLY_FRACTION`` (20%) of the trials — how much
   a run has already learned while the exploration noise is still high.
 
+A run that *fell*: its final reward below ``FELL_FRACTION`` (10%) of the peak of its moving average —
+a run that learned and then lost it (on the free hinge a hand that stops touching the object earns
+exactly 0 and the critic's error then points nowhere; docs/reproduction.md). A cell's mean over
+seeds hides such a run; ``fallen_runs`` lists them.
+
 Gate mixtures: a CPG-H run's ``final_gates`` are the selector's normalised outputs s_j (Eq 5) averaged
 over the last 5% of its trials, like the final reward; between two seeds, the L1 distance of those
 vectors (0: the same mixture, 2: disjoint).
@@ -30,6 +35,7 @@ from .tables import write_csv_and_markdown
 
 EARLY_FRACTION = 0.2
 HALF = 0.5
+FELL_FRACTION = 0.1
 GATES = ("S", "M", "C")
 SINGLE = ("S", "M", "C")
 
@@ -43,6 +49,23 @@ def trials_to_level(trials_done: np.ndarray, smoothed: np.ndarray, level: float)
         return float("nan")
     hit = np.flatnonzero(smoothed >= level) if level > 0 else np.array([0])
     return float(trials_done[hit[0]]) if len(hit) else float("nan")
+
+
+def fall(trials_done: np.ndarray, smoothed: np.ndarray, final: float,
+         fraction: float = FELL_FRACTION) -> tuple[float, float]:
+    """(peak, fell_at) of one run's curve: ``peak`` the maximum of ``smoothed``; if the run's ``final``
+    reward ends below ``fraction`` × peak (it fell), ``fell_at`` is the ``trials_done`` from which on
+    ``smoothed`` stays below that level (the last row, if its last window is just above) — else NaN
+    (a run that dipped and recovered did not fall)."""
+    smoothed = np.asarray(smoothed, dtype=float)
+    if not np.isfinite(smoothed).any():
+        return float("nan"), float("nan")
+    peak = float(np.nanmax(smoothed))
+    level = fraction * peak
+    if not (peak > 0 and final < level):
+        return peak, float("nan")
+    above = np.flatnonzero(smoothed >= level)          # not empty: the peak is above
+    return peak, float(trials_done[min(above[-1] + 1, len(smoothed) - 1)])
 
 
 def early_reward(rewards: np.ndarray, fraction: float = EARLY_FRACTION, trials_in_row=None) -> float:
@@ -65,7 +88,8 @@ def _curve(g: pd.DataFrame, window: int) -> tuple[np.ndarray, np.ndarray]:
 
 def run_speed_table(runs: Runs, window: int = 50, early: float = EARLY_FRACTION) -> pd.DataFrame:
     """One row per finished run (not trained across objects): its keys, final reward,
-    ``trials_to_half``, ``early_reward`` and, for runs with a selector, ``gate.<j>`` final gates."""
+    ``trials_to_half``, ``early_reward``, ``peak_reward`` and ``fell_at`` (``fall``: NaN unless the run
+    fell) and, for runs with a selector, ``gate.<j>`` final gates."""
     info = runs.runs.set_index("run")
     rows = []
     for run, g in runs.trials.groupby("run", observed=True, sort=False):
@@ -74,11 +98,14 @@ def run_speed_table(runs: Runs, window: int = 50, early: float = EARLY_FRACTION)
             continue
         w = trials_per_row(g)
         fin = float(r["final_reward"])
+        done, smoothed = _curve(g, window)
+        peak, fell_at = fall(done, smoothed, fin)
         row = {"run": run, **{k: r.get(k) for k in ("hand", "object", "size", "shape", "cpg", "seed",
                                                    *SPLIT_KEYS)},
                "final_reward": fin,
-               "trials_to_half": trials_to_level(*_curve(g, window), HALF * fin),
+               "trials_to_half": trials_to_level(done, smoothed, HALF * fin),
                "early_reward": early_reward(g["reward"].to_numpy(dtype=float), early, w),
+               "peak_reward": peak, "fell_at": fell_at,
                "n_trials": float(np.sum(w)) if w is not None else float(len(g))}
         for j in GATES:
             c = f"gate.{j}"
@@ -171,6 +198,15 @@ def gate_mixtures(per_run: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def fallen_runs(per_run: pd.DataFrame) -> pd.DataFrame:
+    """The runs of ``run_speed_table`` that fell (``fell_at`` set), with their peak and final reward."""
+    if per_run.empty or "fell_at" not in per_run:
+        return pd.DataFrame()
+    cols = ["run", "hand", "object", "cpg", "seed", *[k for k in SPLIT_KEYS if k in per_run],
+            "peak_reward", "final_reward", "fell_at", "n_trials"]
+    return per_run.loc[per_run["fell_at"].notna(), cols].reset_index(drop=True)
+
+
 def _num(v, fmt="{:.0f}") -> str:
     try:
         return fmt.format(v) if np.isfinite(v) else "—"
@@ -182,9 +218,11 @@ def _per_cpg(o: pd.DataFrame, cpgs, col: str, fmt: str) -> str:
     return " / ".join(_num(o.loc[c, col], fmt) if c in o.index else "—" for c in cpgs)
 
 
-def to_markdown(summary: pd.DataFrame, mixtures: pd.DataFrame, window: int = 50) -> str:
+def to_markdown(summary: pd.DataFrame, mixtures: pd.DataFrame, window: int = 50,
+                fallen: pd.DataFrame | None = None, n_runs: int = 0) -> str:
     """Per hand (and levels): rows objects; per CPG the early reward and the trials to half its own
-    final reward (means over seeds); H against the best single CPG; then the CPG-H gate mixtures."""
+    final reward (means over seeds); H against the best single CPG; then the CPG-H gate mixtures and
+    the runs that fell (of ``n_runs`` finished)."""
     lines = []
     for hand, hh in summary.groupby("hand", sort=False):
         keys = varying_split_keys(hh)
@@ -240,21 +278,40 @@ def to_markdown(summary: pd.DataFrame, mixtures: pd.DataFrame, window: int = 50)
         lines.append("")
         lines.append("Final gates: the selector's s_j (Eq 5) averaged over the last 5% of trials; "
                      "L1 distance between two seeds' gate vectors: 0 = the same mixture, 2 = disjoint.")
+        lines.append("")
+    if fallen is not None and n_runs:
+        lines.append("### Runs that fell")
+        lines.append("")
+        lines.append(f"{len(fallen)} of {n_runs} finished runs ended below {FELL_FRACTION:.0%} of the peak of "
+                     f"their {window}-trial moving average" + (":" if len(fallen) else "."))
+        if len(fallen):
+            lines.append("")
+            lines.append("| hand | object | CPG | seed | peak | final | fell at trial |")
+            lines.append("|---|---|---|---|---|---|---|")
+            for _, f in fallen.iterrows():
+                lines.append(f"| {hand_label(f['hand'])} | {f['object']} | {cpg_label(f['cpg'])} | {f['seed']} | "
+                             f"{f['peak_reward']:.1f} | {f['final_reward']:.2f} | {_num(f['fell_at'])} |")
+        lines.append("")
     return "\n".join(lines) + "\n"
 
 
 def draw_learning_speed(runs: Runs, out_dir, window: int = 50) -> list:
     """What draw_all writes: [(name, files, data)] — learning_speed.{csv,md} (the summary and, in
-    the Markdown, the gate mixtures) and gate_mixtures.csv; nothing without a finished run."""
+    the Markdown, the gate mixtures and the runs that fell), gate_mixtures.csv and fallen_runs.csv;
+    nothing without a finished run."""
     per_run = run_speed_table(runs, window)
     if per_run.empty:
         return []
     summary = speed_summary(runs, per_run, window)
     mixtures = gate_mixtures(per_run)
-    out = [("learning_speed", write_csv_and_markdown(summary, out_dir, "learning_speed",
-                                                     to_markdown(summary, mixtures, window)), summary)]
+    fallen = fallen_runs(per_run)
+    md = to_markdown(summary, mixtures, window, fallen, len(per_run))
+    out = [("learning_speed", write_csv_and_markdown(summary, out_dir, "learning_speed", md), summary)]
     if len(mixtures):
         csv = Path(out_dir) / "gate_mixtures.csv"
         mixtures.to_csv(csv, index=False, float_format="%.4f")
         out.append(("gate_mixtures", [csv], mixtures))
+    csv = Path(out_dir) / "fallen_runs.csv"
+    fallen.to_csv(csv, index=False, float_format="%.4f")
+    out.append(("fallen_runs", [csv], fallen))
     return out

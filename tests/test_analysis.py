@@ -440,7 +440,7 @@ def test_cli_several_paths_into_out(small, tmp_path):
     assert {f.name for f in out.iterdir()} == {
         "final_reward.csv", "final_reward.md", "final_reward_dlr.png", "final_reward_icub.png",
         "reward_curves_dlr.png", "reward_curves_icub.png", "out_vector.csv", "out_vector.png",
-        "learning_speed.csv", "learning_speed.md", "gate_mixtures.csv", "claims.csv", "claims.md",
+        "learning_speed.csv", "learning_speed.md", "gate_mixtures.csv", "fallen_runs.csv", "claims.csv", "claims.md",
         "finger_use.csv", "joint_rhythm.csv", "paper_figures.md"}
     assert not (small / "dlr" / "figures").exists()
 

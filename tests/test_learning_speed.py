@@ -163,3 +163,34 @@ def test_a_seed_that_never_reaches_the_level_counts_as_its_run_length(tmp_path):
     assert h["h_trials_to_common"] == pytest.approx((first_reach(h0, level) + N) / 2)
     assert h["best_trials_to_common"] == pytest.approx(first_reach(c, level))
     assert h["h_faster"] == 0.0          # H's seed 0 is faster than C, but the mean with a censored seed is not
+
+
+def test_fall_is_a_peak_then_a_final_below_a_tenth_of_it():
+    done = np.arange(1, 101, dtype=float)
+    rise_then_zero = np.r_[np.linspace(0, 20, 50), np.linspace(20, 0, 10), np.zeros(40)]
+    peak, fell_at = ls.fall(done, rise_then_zero, final=0.0)
+    assert peak == 20.0
+    assert fell_at == 60.0          # the descent 20 → 0 in 10 rows first drops below 2 on row 60
+    relapse = np.r_[np.linspace(0, 20, 50), np.zeros(10), np.full(10, 15.0), np.zeros(30)]
+    assert ls.fall(done, relapse, final=0.0) == (20.0, 71.0)   # from row 71 on it stays down
+    dip_and_back = np.r_[np.linspace(0, 20, 50), np.zeros(10), np.full(40, 19.0)]
+    assert np.isnan(ls.fall(done, dip_and_back, final=19.0)[1])     # it ended high: did not fall
+    assert np.isnan(ls.fall(done, np.linspace(0, 5, 100), final=5.0)[1])
+    assert np.isnan(ls.fall(done, np.zeros(100), final=0.0)[1])     # never learned: nothing to fall from
+
+
+def test_a_run_that_learned_and_lost_it_is_listed_as_fallen(tmp_path):
+    up = curve(8.0, 20.0, 0)
+    lost = np.where(np.arange(N) < 120, curve(8.0, 20.0, 1), 0.0)   # seed 1 stops earning at trial 120
+    for job, (seed, r) in enumerate([(0, up), (1, lost)]):
+        syn.write_run(tmp_path / "sweep" / str(job), "icub", "cube", "small", "C", seed, N,
+                      rollout_trials=[], rewards=r)
+    runs = analysis.load_runs(tmp_path / "sweep", quiet=True)
+    done = analysis.draw_all(runs, tmp_path / "figs", window=10, gif=False, details=False, quiet=True)
+    fallen = pd.read_csv(tmp_path / "figs" / "fallen_runs.csv")
+    assert fallen["seed"].tolist() == [1] and done["fallen_runs"]["data"]["seed"].tolist() == [1]
+    assert fallen["final_reward"].iloc[0] == 0.0
+    assert fallen["peak_reward"].iloc[0] == pytest.approx(lost[110:120].mean())   # the last full window
+    assert 120 < fallen["fell_at"].iloc[0] <= 130          # stays below a tenth within one window of 120
+    md = (tmp_path / "figs" / "learning_speed.md").read_text()
+    assert "1 of 2 finished runs ended below 10%" in md
