@@ -1,0 +1,6 @@
+- hand=dlr
+- object.friction=0.3
+- object=sphere_small
+- cpg=C
+- seed=0
+- +experiment=friction

@@ -1,0 +1,6 @@
+- hand=icub
+- object.friction=0.3
+- object=cube_small
+- cpg=H
+- seed=0
+- +experiment=friction

@@ -1,0 +1,6 @@
+- hand=icub
+- object.friction=0.3
+- object=sphere_small
+- cpg=H
+- seed=0
+- +experiment=friction

@@ -1,0 +1,6 @@
+- hand=dlr
+- object.friction=0.3
+- object=cube_small
+- cpg=S
+- seed=0
+- +experiment=friction

@@ -1,0 +1,6 @@
+- hand=icub
+- object.friction=0.3
+- object=sphere_small
+- cpg=S
+- seed=0
+- +experiment=friction
