@@ -26,17 +26,19 @@ def main() -> None:
     cfg = compose_config(overrides)
 
     exp = Experiment(cfg)  # the bare loop: propose, integrate, simulate, learn; nothing else
+    name = exp.train[0]
+    sim, x = exp.sims[name], exp.codes[name]
     t0 = time.perf_counter()
     physics = 0.0
     for _ in range(n):
-        y = exp.learner.ask(exp.x)
+        y = exp.learner.ask(x)
         out = exp.network.trajectory(y, steps=exp.steps, dt=exp.dt)
         t1 = time.perf_counter()
-        rec = exp.sim.run_trial(exp.sim.hand.out_to_q_des(out))
+        rec = sim.run_trial(sim.hand.out_to_q_des(out))
         physics += time.perf_counter() - t1
-        exp.learner.tell(exp.sim.reward(rec))
+        exp.learner.tell(sim.reward(rec))
     bare = time.perf_counter() - t0
-    exp.sim.close()
+    exp.close()
 
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()

@@ -1,0 +1,30 @@
+"""The benchmarks under benchmarks/ still run (a refactor broke one once, unnoticed): each with its
+smallest workload, in a subprocess, on the real physics. Their timings are read from the scripts'
+output by hand, never asserted here."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+CASES = {
+    "bench_physics": (["--trials", "2"], "ms"),
+    "bench_learner": (["--trials", "20", "--cpgs", "S", "H"], "ms"),
+    "bench_run_loop": (["--trials", "4"], "run-loop overhead"),
+    "bench_analysis": (["--trials", "40"], "load+draw"),
+    "grid_cost": ([str(ROOT / "analysis" / "reference" / "friction")], "core-h"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_benchmark_runs(name, tmp_path):
+    args, expect = CASES[name]
+    p = subprocess.run([sys.executable, str(ROOT / "benchmarks" / f"{name}.py"), *args], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert expect in p.stdout, p.stdout[-2000:]
