@@ -200,7 +200,7 @@ def gate_mixtures(per_run: pd.DataFrame) -> pd.DataFrame:
 
 def fallen_runs(per_run: pd.DataFrame) -> pd.DataFrame:
     """The runs of ``run_speed_table`` that fell (``fell_at`` set), with their peak and final reward."""
-    if per_run.empty or "fell_at" not in per_run:
+    if per_run.empty:
         return pd.DataFrame()
     cols = ["run", "hand", "object", "cpg", "seed", *[k for k in SPLIT_KEYS if k in per_run],
             "peak_reward", "final_reward", "fell_at", "n_trials"]
@@ -219,10 +219,10 @@ def _per_cpg(o: pd.DataFrame, cpgs, col: str, fmt: str) -> str:
 
 
 def to_markdown(summary: pd.DataFrame, mixtures: pd.DataFrame, window: int = 50,
-                fallen: pd.DataFrame | None = None, n_runs: int = 0) -> str:
+                fallen: pd.DataFrame | None = None) -> str:
     """Per hand (and levels): rows objects; per CPG the early reward and the trials to half its own
     final reward (means over seeds); H against the best single CPG; then the CPG-H gate mixtures and
-    the runs that fell (of ``n_runs`` finished)."""
+    the runs that fell (of the summary's finished runs, the sum of its ``n``)."""
     lines = []
     for hand, hh in summary.groupby("hand", sort=False):
         keys = varying_split_keys(hh)
@@ -279,6 +279,7 @@ def to_markdown(summary: pd.DataFrame, mixtures: pd.DataFrame, window: int = 50,
         lines.append("Final gates: the selector's s_j (Eq 5) averaged over the last 5% of trials; "
                      "L1 distance between two seeds' gate vectors: 0 = the same mixture, 2 = disjoint.")
         lines.append("")
+    n_runs = int(summary["n"].sum()) if "n" in summary else 0
     if fallen is not None and n_runs:
         lines.append("### Runs that fell")
         lines.append("")
@@ -305,7 +306,7 @@ def draw_learning_speed(runs: Runs, out_dir, window: int = 50) -> list:
     summary = speed_summary(runs, per_run, window)
     mixtures = gate_mixtures(per_run)
     fallen = fallen_runs(per_run)
-    md = to_markdown(summary, mixtures, window, fallen, len(per_run))
+    md = to_markdown(summary, mixtures, window, fallen)
     out = [("learning_speed", write_csv_and_markdown(summary, out_dir, "learning_speed", md), summary)]
     if len(mixtures):
         csv = Path(out_dir) / "gate_mixtures.csv"
