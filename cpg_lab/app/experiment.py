@@ -93,17 +93,17 @@ class Experiment:
         one.object = obj
         return one
 
-    def act(self, name: str, y: np.ndarray):
+    def act(self, name: str, y: np.ndarray, sensing: str = "full"):
         out = self.network.trajectory(y, steps=self.steps, dt=self.dt)
         sim = self.sims[name]
-        return out, sim.run_trial(sim.hand.out_to_q_des(out))
+        return out, sim.run_trial(sim.hand.out_to_q_des(out), sensing=sensing)
 
     def trial(self, trial: int) -> dict:
         """One learning trial; returns its row of trials.parquet."""
         name = self.train[int(self.rng.integers(len(self.train)))] if len(self.train) > 1 else self.train[0]
         noise = self.learner.noise_amplitude
         y = self.learner.ask(self.codes[name])
-        _, record = self.act(name, y)
+        _, record = self.act(name, y, sensing="learning")
         reward = self.sims[name].reward(record)
         if not math.isfinite(reward):
             raise ConfigError(f"trial {trial}: the physics returned a non-finite reward ({reward})")

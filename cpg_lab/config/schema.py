@@ -54,6 +54,11 @@ class HandConfig:
     object_anchor: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # hand frame, scales with the hand
     object_offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # × object radius, added to the anchor
     substeps: int = 6  # physics sub-steps per 10 ms control step (stability depends on the hand)
+    # How the model PyBullet loads is simplified (docs/physics.md, "the faster physics"); the defaults
+    # here are the unsimplified model, conf/hand/*.yaml choose.
+    held_as: str = "motor"  # held joints: fixed (frozen into the model) | motor (position motors)
+    collision_shape: str = "cylinder_sphere"  # finger links: capsule | cylinder_sphere (as the URDF has them)
+    unreachable_links: list[str] = field(default_factory=list)  # links never tested against the object
 
 
 @dataclass

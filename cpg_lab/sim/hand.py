@@ -1,16 +1,19 @@
-"""A hand: its URDF (scaled as configured), its four controlled DOFs, couplings and held joints."""
+"""A hand: its model (cpg_lab/sim/urdf_model.py), its four controlled DOFs, couplings and held joints."""
 from __future__ import annotations
 
 import math
 import os
 import tempfile
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from cpg_lab.config.errors import ConfigError
+from cpg_lab.sim.urdf_model import capsule_shapes, freeze_joints, scaled_urdf
+
+HELD_AS = ("fixed", "motor")  # a held joint: frozen into a fixed joint of the model, or held by a position motor
+COLLISION_SHAPES = ("capsule", "cylinder_sphere")
 
 DOF_SLOTS = ("FE_I", "AA_I", "FE_T", "ROT_T")
 PROJECT_ROOT = Path(__file__).resolve().parents[2]
@@ -59,38 +62,6 @@ def urdf_path(hand_cfg) -> Path:
     return path if path.is_absolute() else PROJECT_ROOT / path
 
 
-def _scale_vec(text: str, s: float) -> str:
-    return " ".join(f"{float(v) * s:.9g}" for v in text.split())
-
-
-def scaled_urdf(path: Path, scale: float, scale_mass: bool) -> ET.ElementTree:
-    """The URDF with every length × scale (and mass × s³, inertia × s⁵ if scale_mass)."""
-    if not path.is_file():
-        raise ConfigError(f"hand.urdf: no file at {path}: fix the path (relative to the project root)")
-    try:
-        tree = ET.parse(path)
-    except ET.ParseError as err:
-        raise ConfigError(f"hand.urdf: {path} is not valid XML ({err}): regenerate it with urdf/generate.py") from None
-    if tree.getroot().tag != "robot":
-        raise ConfigError(f"hand.urdf: {path} has no <robot> root: not a URDF")
-    if scale == 1.0:
-        return tree
-    for origin in tree.iter("origin"):
-        if "xyz" in origin.attrib:
-            origin.set("xyz", _scale_vec(origin.get("xyz"), scale))
-    for tag, attrs in (("cylinder", ("radius", "length")), ("sphere", ("radius",)), ("box", ("size",))):
-        for geom in tree.iter(tag):
-            for a in attrs:
-                geom.set(a, _scale_vec(geom.get(a), scale))
-    if scale_mass:
-        for mass in tree.iter("mass"):
-            mass.set("value", _scale_vec(mass.get("value"), scale**3))
-        for inertia in tree.iter("inertia"):
-            for a in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
-                inertia.set(a, _scale_vec(inertia.get(a), scale**5))
-    return tree
-
-
 class Hand:
     """Loads the hand into a client and knows its joint indices. Holds no simulation state."""
 
@@ -98,10 +69,23 @@ class Hand:
         self.cfg = hand_cfg
         if not hand_cfg.scale > 0:
             raise ConfigError(f"hand.scale={hand_cfg.scale}: must be > 0")
+        for key, value, options in (("held_as", hand_cfg.held_as, HELD_AS),
+                                    ("collision_shape", hand_cfg.collision_shape, COLLISION_SHAPES)):
+            if value not in options:
+                raise ConfigError(f"hand.{key}={value!r}: use one of {', '.join(options)}")
         self.dofs = resolve_dofs(hand_cfg)
         tree = scaled_urdf(urdf_path(hand_cfg), float(hand_cfg.scale), bool(hand_cfg.scale_mass))
         self.urdf_joints = {j.get("name"): j.get("type") for j in tree.iter("joint")}
         self._check_joints()
+        start_by_name = {j: math.radians(a) for j, a in hand_cfg.start_deg.items()}
+        if hand_cfg.thumb.opposition == "fixed":
+            start_by_name[hand_cfg.thumb.rotation_dofs.active.joint] = math.radians(hand_cfg.thumb.fixed_opposition_deg)
+        driven = {d.joint for d in self.dofs} | {c.joint for c in hand_cfg.couplings}
+        self.held_names = [j for j, kind in self.urdf_joints.items() if kind != "fixed" and j not in driven]
+        if hand_cfg.held_as == "fixed":
+            freeze_joints(tree, {j: start_by_name.get(j, 0.0) for j in self.held_names})
+        if hand_cfg.collision_shape == "capsule":
+            capsule_shapes(tree)
         with tempfile.TemporaryDirectory() as tmp:
             file = os.path.join(tmp, "hand.urdf")
             tree.write(file)
@@ -114,18 +98,20 @@ class Hand:
         self.dof_joints = [self.joint_index[d.joint] for d in self.dofs]
         self.q_min = np.array([d.q_min for d in self.dofs])
         self.q_max = np.array([d.q_max for d in self.dofs])
-        start = {self.joint_index[j]: math.radians(a) for j, a in hand_cfg.start_deg.items()}
-        if hand_cfg.thumb.opposition == "fixed":
-            start[self.joint_index[hand_cfg.thumb.rotation_dofs.active.joint]] = math.radians(
-                hand_cfg.thumb.fixed_opposition_deg)
-        self.start = {j: start.get(j, 0.0) for j in self.movable}
+        self.start = {j: start_by_name.get(name, 0.0) for name, j in self.joint_index.items() if j in self.movable}
         self.couplings = [(self.joint_index[c.joint], self.joint_index[c.master], float(c.ratio))
                           for c in hand_cfg.couplings]
         slaves = {c[0] for c in self.couplings}
+        # Joints held by position motors (hand.held_as: motor); frozen ones are no longer movable.
         self.held = [j for j in self.movable if j not in self.dof_joints and j not in slaves]
+        # Links behind a held joint, frozen or not: the armature (the controller's reading of the gains)
+        # weighs them the same either way, so freezing a joint leaves the mass distribution unchanged.
+        self.behind_joints = self.movable + [self.joint_index[j] for j in self.held_names
+                                             if self.joint_index[j] not in self.movable]
         for key, link in [(f"hand.finger_links.{f}", link) for f, ls in hand_cfg.finger_links.items() for link in ls] + \
-                [(f"hand.tips.{f}", link) for f, link in hand_cfg.tips.items()]:
-            if link not in self.link_index:
+                [(f"hand.tips.{f}", link) for f, link in hand_cfg.tips.items()] + \
+                [("hand.unreachable_links", link) for link in hand_cfg.unreachable_links]:
+            if link not in self.link_index and link != self.base_link:
                 raise ConfigError(f"{key}: link {link!r} is not in {hand_cfg.urdf}")
         for finger in ("index", "thumb"):
             if finger not in hand_cfg.tips:
@@ -133,6 +119,20 @@ class Hand:
         self.finger_of_link = {self.link_index[link]: finger
                                for finger, links in hand_cfg.finger_links.items() for link in links}
         self.tip_links = [self.link_index[hand_cfg.tips[f]] for f in ("index", "thumb")]
+        for link in hand_cfg.unreachable_links:
+            if self.link_id(link) in self.finger_of_link:
+                raise ConfigError(f"hand.unreachable_links: {link!r} is a link of the "
+                                  f"{self.finger_of_link[self.link_id(link)]} (hand.finger_links), which touches "
+                                  "the object: remove it from the list")
+        self.unreachable = [self.link_id(link) for link in hand_cfg.unreachable_links]
+
+    @property
+    def base_link(self) -> str:
+        return self.client.getBodyInfo(self.body)[0].decode()
+
+    def link_id(self, name: str) -> int:
+        """PyBullet's index of a link by name; the base link is −1."""
+        return -1 if name == self.base_link else self.link_index[name]
 
     def _check_joints(self) -> None:
         cfg = self.cfg
@@ -150,6 +150,15 @@ class Hand:
                                   f"{', '.join(j for j, t in self.urdf_joints.items() if t != 'fixed')})")
             if kind == "fixed":
                 raise ConfigError(f"{key}: joint {joint!r} is fixed in {cfg.urdf}: name a movable joint")
+        # Every movable joint is one of: a DOF, a coupled follower of a DOF, or held (all the others).
+        dof_of = {d.joint: d.slot for d in self.dofs}
+        for i, c in enumerate(cfg.couplings):
+            if c.joint in dof_of:
+                raise ConfigError(f"hand.couplings[{i}]: joint {c.joint!r} is the DOF {dof_of[c.joint]}: a joint is "
+                                  "driven, coupled or held, not two of these")
+            if c.master not in dof_of:
+                raise ConfigError(f"hand.couplings[{i}].master: joint {c.master!r} is not one of the DOFs "
+                                  f"({', '.join(dof_of)}): a coupled joint follows a driven one")
 
     def out_to_q_des(self, out: np.ndarray) -> np.ndarray:
         """q_des = q_min + out · (q_max − q_min) per DOF (SPEC §2)."""

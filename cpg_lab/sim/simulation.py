@@ -13,6 +13,7 @@ from cpg_lab.sim.hand import DOF_SLOTS, Hand
 from cpg_lab.sim.objects import HingedObject, object_radius
 
 CONTACT_STATES = ("none", "index", "thumb", "both")
+SENSING = ("full", "learning")  # what a trial reads besides the law's joints (Simulation.run_trial)
 HOLD_FORCE = 50.0  # N·m: the position motors that keep uncontrolled joints still (a constraint, not our PD)
 GEAR_ERP = 0.2  # pulls a coupled joint back to ratio × its driver (without it the gear drifts under load)
 
@@ -24,12 +25,12 @@ class TrialRecord:
     q_des: np.ndarray  # (steps, 4)
     q: np.ndarray  # (steps, 4)
     torque: np.ndarray  # (steps, 4), the law's torque at the step's last physics sub-step
-    tip_index: np.ndarray  # (steps, 3)
-    tip_thumb: np.ndarray  # (steps, 3)
+    tip_index: np.ndarray | None  # (steps, 3); None where sensing="learning"
+    tip_thumb: np.ndarray | None  # (steps, 3)
     contact: np.ndarray  # (steps,) int8: 0 none, 1 index, 2 thumb, 3 both
     force_index: np.ndarray  # (steps,) summed normal force
     force_thumb: np.ndarray
-    object_angle: np.ndarray  # (steps,) unwrapped, 0 at the trial's start
+    object_angle: np.ndarray  # (steps,) unwrapped, 0 at the trial's start; (1,), the end, where sensing="learning"
     extra: dict = field(default_factory=dict)
 
     @property
@@ -43,6 +44,9 @@ class TrialRecord:
 
     def columns(self) -> dict[str, np.ndarray]:
         """Flat named columns, as the rollout files store them (docs/architecture.md)."""
+        if self.tip_index is None:
+            raise ValueError("a record made with sensing='learning' has no per-step fingertips or angle: "
+                             "run the trial with sensing='full' to write it")
         cols: dict[str, np.ndarray] = {}
         for name, arr in (("q_des", self.q_des), ("q", self.q), ("torque", self.torque)):
             for i, slot in enumerate(DOF_SLOTS):
@@ -78,7 +82,7 @@ class Simulation:
         for link in range(-1, c.getNumJoints(body)):
             c.changeDynamics(body, link, lateralFriction=float(hand_cfg.friction), linearDamping=0,
                              angularDamping=0, jointDamping=0)
-        for j in hand.movable:  # armature: a reflected motor inertia on every moving link (SPEC §3)
+        for j in hand.behind_joints:  # armature: a reflected motor inertia on every link behind a joint (docs/physics.md)
             inertia = np.asarray(c.getDynamicsInfo(body, j)[2]) * ctrl.armature_factor
             c.changeDynamics(body, j, localInertiaDiagonal=inertia.tolist())
         slaves = [s for s, _, _ in hand.couplings]
@@ -96,6 +100,8 @@ class Simulation:
         position = np.asarray(hand_cfg.object_anchor) * scale + \
             np.asarray(hand_cfg.object_offset) * object_radius(cfg.object)
         self.object = HingedObject(c, cfg.object, position)
+        for link in hand.unreachable:  # Bullet never tests these pairs (hand.unreachable_links)
+            c.setCollisionFilterPair(body, self.object.body, link, 0, enableCollision=0)
         self.kp = np.array([d.kp for d in hand.dofs]) * ctrl.gain_scale
         self.kd = np.array([d.kd for d in hand.dofs]) * ctrl.gain_scale
         self.gravity_compensation = bool(ctrl.gravity_compensation)
@@ -129,14 +135,22 @@ class Simulation:
         self.client.restoreState(self._start_state)
 
     # -- one trial ----------------------------------------------------------------------------
-    def run_trial(self, q_des: np.ndarray, record_joints: bool = False) -> TrialRecord:
+    def run_trial(self, q_des: np.ndarray, record_joints: bool = False, sensing: str = "full") -> TrialRecord:
         """Reset, then track `q_des` (steps × 4, rad, slot order) with the PD law at every sub-step.
         Row k of the record is the state after control step k. With record_joints, `extra['joints']`
         holds every movable joint's angle per step (name → array).
 
+        `sensing` is what is read besides the joints the law needs: "full" (a rollout: fingertips and
+        the object's angle at every step) or "learning" (what a learning trial uses: the contacts at
+        every step, the object's angle at the end only; fingertips None). The physics is the same, so
+        the reward and the contacts are bit-identical between the two (tests/test_physics.py).
+
         The loop is plain Python over lists with the client's functions bound once: at four DOFs and
         a few µs of physics per sub-step, numpy's per-call cost and BulletClient's per-attribute
         partials would be most of the time (benchmarks/bench_physics.py)."""
+        if sensing not in SENSING:
+            raise ValueError(f"sensing={sensing!r}: use one of {', '.join(SENSING)}")
+        full = sensing == "full"
         q_des = np.asarray(q_des, dtype=float)
         if q_des.shape != (self.steps, len(DOF_SLOTS)):
             raise ValueError(f"q_des has shape {q_des.shape}; expected ({self.steps}, {len(DOF_SLOTS)})")
@@ -160,11 +174,11 @@ class Simulation:
         # coupled ones at ratio × their driver (both hold to a fraction of a degree, tests/test_physics.py).
         q_all = [hand.start[j] for j in movable]
         couplings = [(self._movable_pos[s], self._movable_pos[m], r) for s, m, r in hand.couplings]
+        g = no_gravity
         states = get_states(body, dof_joints)
         for step, target in enumerate(q_des.tolist()):
             for _ in range(substeps):
                 q = [s[0] for s in states]
-                qd = [s[1] for s in states]
                 if comp:
                     for k, x in zip(dof_idx, q):
                         q_all[k] = x
@@ -172,23 +186,24 @@ class Simulation:
                         q_all[slave] = ratio * q_all[master]
                     g_all = inverse_dynamics(body, q_all, zeros, zeros)
                     g = [g_all[k] for k in dof_idx]
-                else:
-                    g = no_gravity
-                tau = pd_torque(q, qd, target, kp, kd, g)
+                tau = pd_torque(q, [s[1] for s in states], target, kp, kd, g)
                 set_torques(body, dof_joints, torque_mode, forces=tau)
                 step_physics()
                 states = get_states(body, dof_joints)
             # Sensing, once per control step, on the state after it.
             q = [s[0] for s in states]
-            angle = get_joint(obj, 0)[0]
             for x, lo, hi, s in zip(q, q_lo, q_hi, states):
-                if not (lo <= x <= hi and abs(s[1]) <= v_max) or not math.isfinite(angle):
+                if not (lo <= x <= hi and abs(s[1]) <= v_max):
                     self._diverged(step, q, [s[1] for s in states])
             qs.append(q)
             torques.append(tau)
-            angles.append(angle)
-            link_states = get_links(body, tip_links)
-            tips.append(link_states[0][4] + link_states[1][4])
+            if full:
+                angle = get_joint(obj, 0)[0]
+                if not math.isfinite(angle):
+                    self._diverged(step, q, [s[1] for s in states])
+                angles.append(angle)
+                link_states = get_links(body, tip_links)
+                tips.append(link_states[0][4] + link_states[1][4])
             f_index = f_thumb = 0.0
             for point in get_contacts(bodyA=obj, bodyB=body):
                 finger = finger_of_link.get(point[4])
@@ -199,10 +214,14 @@ class Simulation:
             forces.append((f_index, f_thumb))
             if record_joints:
                 joints.append([s[0] for s in get_states(body, movable)])
-        tips_arr = np.asarray(tips).reshape(-1, 2, 3) - self.object.position
+        if not full:
+            angles.append(get_joint(obj, 0)[0])
+            if not math.isfinite(angles[-1]):
+                self._diverged(self.steps - 1, q, [s[1] for s in states])
         force_arr = np.asarray(forces)
+        tips_arr = np.asarray(tips).reshape(-1, 2, 3) - self.object.position if full else None
         rec = TrialRecord(q_des=q_des.copy(), q=np.asarray(qs), torque=np.asarray(torques),
-                          tip_index=tips_arr[:, 0], tip_thumb=tips_arr[:, 1],
+                          tip_index=tips_arr[:, 0] if full else None, tip_thumb=tips_arr[:, 1] if full else None,
                           contact=((force_arr[:, 0] > 0) + 2 * (force_arr[:, 1] > 0)).astype(np.int8),
                           force_index=force_arr[:, 0], force_thumb=force_arr[:, 1],
                           object_angle=np.asarray(angles) - angle0)

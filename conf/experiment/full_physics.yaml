@@ -1,0 +1,15 @@
+# @package _global_
+# The unsimplified physics model: gravity on the hand and compensated by g(q) from inverse dynamics at every
+# sub-step (Eq 13), held joints held by position motors, finger links as a cylinder + a sphere, every link
+# tested against the object, Bullet's 50 solver iterations. The default model makes each of these cheaper
+# (docs/physics.md, "the faster physics", and the study that compares the two); runs made before it were
+# made on this one.
+#   python run.py +experiment=full_physics
+controller:
+  gravity_compensation: true
+  gravity: [0.0, 0.0, -9.81]
+  solver_iterations: 50
+hand:
+  held_as: motor
+  collision_shape: cylinder_sphere
+  unreachable_links: []
