@@ -162,13 +162,137 @@ def test_hand_scale_scales_the_fingers(make_sim):
     assert m(big) == pytest.approx(8 * m(base), rel=1e-6)
 
 
-def test_fixed_opposition_holds_the_thumb_and_frees_its_abduction(make_sim):
-    sim = make_sim(FAR, "hand.thumb.opposition=fixed", "hand.thumb.fixed_opposition_deg=40")
+@pytest.mark.parametrize("held_as", ["motor", "fixed"])
+def test_fixed_opposition_holds_the_thumb_and_frees_its_abduction(make_sim, held_as):
+    sim = make_sim(FAR, "hand.thumb.opposition=fixed", "hand.thumb.fixed_opposition_deg=40", f"hand.held_as={held_as}")
     assert sim.hand.dofs[3].name == "AA_T"
     rec = sim.run_trial(sim.hand.out_to_q_des(sine()), record_joints=True)
-    opp = np.degrees(rec.extra["joints"]["thumb_opposition"])
-    assert np.abs(opp - 40).max() < 1.0
     assert np.ptp(np.degrees(rec.extra["joints"]["thumb_aa"])) > 20  # abduction now swings
+    if held_as == "motor":
+        assert np.abs(np.degrees(rec.extra["joints"]["thumb_opposition"]) - 40).max() < 1.0
+    else:  # frozen at 40°: not a joint PyBullet steps (where the thumb then sits: the next test)
+        assert "thumb_opposition" not in rec.extra["joints"]
+
+
+def link_poses(sim) -> dict[str, np.ndarray]:
+    """Every link's world position and orientation (quaternion, sign fixed) at the start pose."""
+    sim.reset()
+    c, body = sim.client, sim.hand.body
+    poses = {}
+    for name, link in sim.hand.link_index.items():
+        state = c.getLinkState(body, link, computeForwardKinematics=1)
+        quat = np.asarray(state[5])
+        poses[name] = np.concatenate([state[4], quat if quat[3] >= 0 else -quat])
+    return poses
+
+
+@pytest.mark.parametrize("hand, extra", [("icub", ()), ("dlr", ()),
+                                         ("icub", ("hand.thumb.opposition=fixed", "hand.thumb.fixed_opposition_deg=40"))])
+def test_a_held_joint_is_frozen_where_the_motor_held_it(make_sim, hand, extra):
+    """hand.held_as=fixed: every held joint is a fixed joint of the loaded model (PyBullet does not step
+    it), and every link sits where the motor-held model puts it at the start."""
+    frozen = make_sim(f"hand={hand}", FAR, "hand.held_as=fixed", *extra)
+    motor = make_sim(f"hand={hand}", FAR, "hand.held_as=motor", *extra)
+    h = frozen.hand
+    assert h.held_names and not h.held
+    for name in h.held_names:
+        assert frozen.client.getJointInfo(h.body, h.joint_index[name])[2] == frozen.client.JOINT_FIXED, name
+        assert motor.client.getJointInfo(motor.hand.body, motor.hand.joint_index[name])[2] != motor.client.JOINT_FIXED
+    assert len(h.movable) == len(motor.hand.movable) - len(h.held_names)
+    a, b = link_poses(frozen), link_poses(motor)
+    worst = max(np.abs(a[n] - b[n]).max() for n in a)
+    assert worst < 1e-6, f"a frozen link is {worst:.2e} away from where the motor held it"
+    # The armature weighs the same links either way: the mass distribution is unchanged.
+    for name, link in h.link_index.items():
+        assert frozen.client.getDynamicsInfo(h.body, link)[2] == motor.client.getDynamicsInfo(
+            motor.hand.body, motor.hand.link_index[name])[2], name
+
+
+@pytest.mark.parametrize("hand", HANDS)
+def test_no_gravity_tracks_as_compensated_gravity(make_sim, hand):
+    """Eq 13's g(q) cancels gravity on the fixed hand: without gravity (the default) the free-space
+    trajectory is that of the gravity-loaded, compensated hand, to well within the tracking test's bound."""
+    q = {}
+    for name, extra in (("none", ()), ("loaded", ("controller.gravity=[0,0,-9.81]", "controller.gravity_compensation=true"))):
+        sim = make_sim(f"hand={hand}", FAR, *extra)
+        q[name] = sim.run_trial(sim.hand.out_to_q_des(sine())).q
+    gap = np.degrees(np.abs(q["none"] - q["loaded"])).max()
+    print(f"{hand}: no gravity vs compensated gravity, largest gap {gap:.4f}°")
+    assert gap < 0.1
+
+
+def test_gravity_exerts_no_moment_about_the_hinge(make_sim):
+    """The hinge is the world's z axis: under gravity a spun object keeps its speed as without it."""
+    for extra in ((), ("controller.gravity=[0,0,-9.81]",)):
+        sim = make_sim(FAR, "object=cube_large", *extra)
+        sim.reset()
+        sim.client.resetJointState(sim.object.body, 0, 0.0, 3.0)
+        for _ in range(100 * sim.substeps):
+            sim.client.stepSimulation()
+        assert sim.client.getJointState(sim.object.body, 0)[1] == pytest.approx(3.0, rel=1e-6)
+
+
+@pytest.mark.parametrize("hand", HANDS)
+def test_capsules_are_the_finger_links_surface(make_sim, hand):
+    """hand.collision_shape=capsule: each finger link has one capsule where it had a cylinder and a
+    sphere, and its surface lies at the finger's radius: a probe beside the middle of a phalanx and one
+    beyond the fingertip are exactly as far as geometry says. (PyBullet loads a URDF cylinder as the
+    convex hull of a faceted one, GEOM_MESH, with a 1 mm collision margin: 1 mm too close.)"""
+    caps = make_sim(f"hand={hand}", FAR, "hand.collision_shape=capsule")
+    chain = make_sim(f"hand={hand}", FAR, "hand.collision_shape=cylinder_sphere")
+    radius = 0.006 if hand == "icub" else 0.010
+    probe_r, clear = 0.004, 0.01
+    for sim in (caps, chain):
+        c, h = sim.client, sim.hand
+        medial, distal, tip = h.link_index["index_medial"], h.link_index["index_distal"], h.tip_links[0]
+        shapes = sorted(d[2] for d in c.getCollisionShapeData(h.body, medial))
+        assert shapes == ([c.GEOM_CAPSULE] if sim is caps else sorted([c.GEOM_SPHERE, c.GEOM_MESH])), shapes
+        sim.reset()
+        frame = lambda link: c.getLinkState(h.body, link, computeForwardKinematics=1)
+        mid = (np.asarray(frame(medial)[4]) + np.asarray(frame(distal)[4])) / 2  # the medial phalanx's middle
+        rot = np.asarray(c.getMatrixFromQuaternion(frame(medial)[5])).reshape(3, 3)  # its axis is local y
+        probe = c.createMultiBody(0, c.createCollisionShape(c.GEOM_SPHERE, radius=probe_r))
+        for link, centre, direction, cylinder_side in ((medial, mid, rot[:, 2], True),
+                                                       (distal, np.asarray(frame(tip)[4]), rot[:, 1], False)):
+            c.resetBasePositionAndOrientation(probe, (centre + direction * (radius + clear + probe_r)).tolist(), [0, 0, 0, 1])
+            gap = min(pt[8] for pt in c.getClosestPoints(h.body, probe, 0.1, link))
+            margin = 0.001 if sim is chain and cylinder_side else 0.0
+            assert gap == pytest.approx(clear - margin, abs=2e-5), (sim.cfg.hand.collision_shape, link, gap)
+
+
+@pytest.mark.parametrize("hand", HANDS)
+def test_learning_sensing_gives_the_rollouts_reward_and_contacts(make_sim, hand):
+    """A learning trial reads less (no fingertips, the angle at the end only) but runs the same physics."""
+    sim = make_sim(f"hand={hand}", "object=sphere_medium")
+    sweep = sine(freq=2.0)
+    sweep[:, 1] = 0.5 + 0.5 * np.sin(2 * np.pi * 2 * T)
+    q_des = sim.hand.out_to_q_des(sweep)
+    full, light = sim.run_trial(q_des), sim.run_trial(q_des, sensing="learning")
+    assert abs(full.rotation) > 0.1 and full.contact.any()
+    assert light.rotation == full.rotation and sim.reward(light) == sim.reward(full)
+    for name in ("q", "torque", "contact", "force_index", "force_thumb"):
+        assert np.array_equal(getattr(light, name), getattr(full, name)), name
+    assert light.contact_fractions() == full.contact_fractions()
+    with pytest.raises(ValueError, match="sensing='full'"):
+        light.columns()
+
+
+def test_the_unreachable_links_never_touch_the_object(make_sim):
+    """The filtered pairs are ones that cannot touch: with the filter off, random trials on every object
+    never bring the palm or the middle finger into contact."""
+    for obj in ("sphere_large", "cube_large", "cylinder_small"):
+        sim = make_sim(f"object={obj}", "hand.unreachable_links=[]")
+        never = {sim.hand.link_id(n) for n in compose_unreachable()}
+        rng = np.random.default_rng(3)
+        for _ in range(2):
+            sim.run_trial(sim.hand.out_to_q_des(rng.random((STEPS, 4))))
+            for pt in sim.client.getContactPoints(bodyA=sim.hand.body, bodyB=sim.object.body):
+                assert pt[3] not in never
+
+
+def compose_unreachable() -> list[str]:
+    from conftest import compose_config
+    return list(compose_config([]).hand.unreachable_links)
 
 
 # -- the URDFs ----------------------------------------------------------------------------------
@@ -208,6 +332,12 @@ def test_committed_urdfs_are_what_the_generator_writes():
     ("hand.thumb.opposition=sideways", "hand.thumb.opposition='sideways'"),
     ("object.shape=torus", "object.shape='torus'"),
     ("hand.object_anchor=[-0.008,0.05,0.0]", "overlaps"),
+    ("hand.held_as=glued", "hand.held_as='glued'"),
+    ("hand.collision_shape=mesh", "hand.collision_shape='mesh'"),
+    ("hand.unreachable_links=[palm,no_such_link]", "hand.unreachable_links: link 'no_such_link' is not in"),
+    ("hand.unreachable_links=[index_distal]", "hand.unreachable_links: 'index_distal' is a link of the index"),
+    ("hand.couplings.0.joint=index_aa", "hand.couplings[0]: joint 'index_aa' is the DOF AA_I"),
+    ("hand.couplings.0.master=index_mcp", "hand.couplings[0].master: joint 'index_mcp' is not one of the DOFs"),
 ])
 def test_bad_physics_config_names_the_key(make_sim, override, needle):
     with pytest.raises(ConfigError) as err:

@@ -174,6 +174,7 @@ class Simulation:
         # coupled ones at ratio × their driver (both hold to a fraction of a degree, tests/test_physics.py).
         q_all = [hand.start[j] for j in movable]
         couplings = [(self._movable_pos[s], self._movable_pos[m], r) for s, m, r in hand.couplings]
+        follower_load = [(dof_joints.index(m), self._movable_pos[s], r) for s, m, r in hand.couplings]
         g = no_gravity
         states = get_states(body, dof_joints)
         for step, target in enumerate(q_des.tolist()):
@@ -186,6 +187,8 @@ class Simulation:
                         q_all[slave] = ratio * q_all[master]
                     g_all = inverse_dynamics(body, q_all, zeros, zeros)
                     g = [g_all[k] for k in dof_idx]
+                    for dof, slave, ratio in follower_load:  # q_s = r q_m: the master also carries r · g_s
+                        g[dof] += ratio * g_all[slave]
                 tau = pd_torque(q, [s[1] for s in states], target, kp, kd, g)
                 set_torques(body, dof_joints, torque_mode, forces=tau)
                 step_physics()
