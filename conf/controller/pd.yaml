@@ -1,5 +1,5 @@
 # Eq 13 as explicit joint torque, recomputed at every physics sub-step (hand.substeps per control step).
-# How the paper's gains are read (SPEC §3, docs/physics.md): as N·mm/rad (gain_scale 1e-3), with a
+# How the paper's gains are read (docs/physics.md): as N·mm/rad (gain_scale 1e-3), with a
 # reflected motor inertia of armature_factor × each moving link's inertia.
 name: pd
 control_dt: 0.01

@@ -1,4 +1,4 @@
-# DLR/HIT hand II (SPEC §3): slightly bigger than an adult's, thumb opposition fixed.
+# DLR/HIT hand II (the paper, Sect. 2.6; docs/physics.md): slightly bigger than an adult's, thumb opposition fixed.
 name: dlr
 urdf: urdf/dlr_hit_hand2.urdf
 scale: 1.0

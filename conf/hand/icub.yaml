@@ -1,4 +1,4 @@
-# iCub hand (SPEC §3): a 2-year-old's size, thumb opposition an active DOF.
+# iCub hand (the paper, Sect. 2.6; docs/physics.md): a 2-year-old's size, thumb opposition an active DOF.
 name: icub
 urdf: urdf/icub_hand.urdf
 scale: 1.0

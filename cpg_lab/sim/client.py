@@ -1,13 +1,43 @@
 """One object owns one PyBullet client: no global client state anywhere in the project."""
 from __future__ import annotations
 
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
+import contextlib
+import ctypes
+import os
+import sys
+
+
+@contextlib.contextmanager
+def c_output_silenced():
+    """PyBullet prints its build time on import (to stderr) and `argv[0]=` on connect (to stdout) from C,
+    straight to the file descriptors: point them at /dev/null meanwhile, so a run's first lines are its
+    own. C's buffers are flushed before the descriptors come back, or the lines would only be delayed.
+    Python's exceptions are raised after, so an error still shows."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        ctypes.CDLL(None).fflush(None)
+        for fd, copy in zip((1, 2), saved):
+            os.dup2(copy, fd)
+            os.close(copy)
+        os.close(devnull)
+
+
+with c_output_silenced():
+    import pybullet
+    from pybullet_utils.bullet_client import BulletClient
 
 
 def make_client(physics_dt: float, gravity, solver_iterations: int) -> BulletClient:
     """A headless client stepping `physics_dt` per stepSimulation, deterministic contact ordering."""
-    client = BulletClient(connection_mode=pybullet.DIRECT)
+    with c_output_silenced():
+        client = BulletClient(connection_mode=pybullet.DIRECT)
     client.setGravity(*gravity)
     client.setPhysicsEngineParameter(fixedTimeStep=physics_dt, numSubSteps=0,
                                      numSolverIterations=solver_iterations, deterministicOverlappingPairs=1)

@@ -161,5 +161,5 @@ class Hand:
                                   f"({', '.join(dof_of)}): a coupled joint follows a driven one")
 
     def out_to_q_des(self, out: np.ndarray) -> np.ndarray:
-        """q_des = q_min + out · (q_max − q_min) per DOF (SPEC §2)."""
+        """q_des = q_min + out · (q_max − q_min) per DOF (docs/cpg_and_learner.md)."""
         return self.q_min + np.asarray(out) * (self.q_max - self.q_min)
