@@ -67,9 +67,18 @@ def outs(params: dict, t: np.ndarray) -> np.ndarray:
     return o
 
 
+def coast_share(object_angle: np.ndarray, contact: np.ndarray) -> float:
+    """The share of the object's travel (Σ |Δ angle| over control steps) made in steps that end with no
+    finger touching it: ~1 for one flick and a long coast, ~0 for an object that turns only while pushed."""
+    travel = np.abs(np.diff(object_angle, prepend=0.0))
+    total = travel.sum()
+    return float(travel[contact == 0].sum() / total) if total > 0 else 0.0
+
+
 def trial(sim: Simulation, params: dict, t: np.ndarray) -> dict:
     rec = sim.run_trial(sim.hand.out_to_q_des(outs(params, t)))
-    return {"reward": sim.reward(rec), **rec.contact_fractions(), "alternations": finger_alternations(rec.contact)}
+    return {"reward": sim.reward(rec), "rotation": abs(rec.rotation), "coast": coast_share(rec.object_angle, rec.contact),
+            **rec.contact_fractions(), "alternations": finger_alternations(rec.contact)}
 
 
 def probe(hand: str, obj: str, samples: int, top: int, added: int, seed: int, overrides=()) -> pd.DataFrame:
