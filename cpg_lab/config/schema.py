@@ -70,7 +70,8 @@ class ObjectConfig:
     mass: Optional[float] = None  # kg; None: from density
     density: float = 500.0  # kg/m³ (not in the paper)
     friction: float = 1.0
-    hinge_damping: float = 0.0  # N·m·s/rad; the paper's hinge is free
+    hinge_friction: float = 0.0  # N·m, Coulomb: the hinge's velocity motor at target 0 with this force; 0 free
+    hinge_damping: float = 0.0  # N·m·s/rad, viscous (explicit; dt·c/I ≤ 0.5, docs/physics.md); 0 free
 
 
 @dataclass
@@ -89,7 +90,8 @@ class ControllerConfig:
 @dataclass
 class TaskConfig:
     direction: int = 0  # 0: |net rotation|; +1 / −1: signed, that way counts
-    reward_scale: float = 1.0
+    reward_unit: str = "rad"  # rad | turn (rotation / 2π) | rad_per_s (rotation / trial duration): docs/cpg_and_learner.md
+    reward_scale: float = 1.0  # a fixed constant on top of the unit
     steps: int = 300  # control steps per trial
     max_size: float = 0.036  # m: the size that turns all eight units of the input's size code on
 

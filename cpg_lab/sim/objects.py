@@ -1,4 +1,12 @@
-"""An object built from its config (no file per object), on a world-fixed hinge about z, free in it."""
+"""An object built from its config (no file per object), on a world-fixed hinge about z.
+
+The hinge resists by two laws, each off at 0 (docs/physics.md, "The objects"): Coulomb friction
+`object.hinge_friction` (N·m), carried by the constraint solver as a velocity motor at target 0 whose
+force is capped at that torque, so it stops the object and holds it without overshoot at any step;
+and viscous damping `object.hinge_damping` (N·m·s/rad), PyBullet's `jointDamping`, an explicit torque
+−c·ω from the step's start: ω_{n+1} = (1 − dt·c/I) ω_n, refused where dt·c/I exceeds
+`MAX_DAMPING_STEP`.
+"""
 from __future__ import annotations
 
 import math
@@ -8,6 +16,9 @@ import numpy as np
 from cpg_lab.config.errors import ConfigError
 
 SHAPES = ("sphere", "cylinder", "cube")
+# Largest x = dt·c/I the explicit damper may take. Past 1 each step reverses the spin, past 2 it grows;
+# at ≤ 0.5 each step keeps at least half the speed and the decay rate −ln(1 − x)/dt is within 39% of c/I.
+MAX_DAMPING_STEP = 0.5
 
 
 def object_radius(obj_cfg) -> float:
@@ -42,15 +53,46 @@ def validate_object(obj_cfg) -> None:
             raise ConfigError(f"object.{key}={value}: must be > 0 (or null for the default)")
     if not obj_cfg.density > 0:
         raise ConfigError(f"object.density={obj_cfg.density}: must be > 0")
-    if obj_cfg.friction < 0 or obj_cfg.hinge_damping < 0:
-        raise ConfigError("object.friction and object.hinge_damping must be ≥ 0")
+    for key in ("friction", "hinge_friction", "hinge_damping"):
+        if not obj_cfg[key] >= 0:
+            raise ConfigError(f"object.{key}={obj_cfg[key]}: must be ≥ 0")
+
+
+def damping_step(hinge_damping: float, inertia: float, physics_dt: float) -> float:
+    """x = dt·c/I: the share of the hinge's speed the explicit damper takes in one physics step."""
+    return physics_dt * hinge_damping / inertia
+
+
+def damped_speed(omega: float, x: float) -> float:
+    """One physics step of the explicit damper alone: ω (1 − x)."""
+    return omega * (1.0 - x)
+
+
+def coulomb_speed(omega: float, hinge_friction: float, inertia: float, physics_dt: float) -> float:
+    """One physics step of the friction motor alone: |ω| falls by dt·F/I, and stops at 0."""
+    drop = physics_dt * hinge_friction / inertia
+    return math.copysign(max(abs(omega) - drop, 0.0), omega)
+
+
+def validate_hinge(obj_cfg, inertia: float, physics_dt: float) -> None:
+    """The damper's step within MAX_DAMPING_STEP, else one line with the largest damping this step takes."""
+    x = damping_step(float(obj_cfg.hinge_damping), inertia, physics_dt)
+    if x > MAX_DAMPING_STEP:
+        limit = MAX_DAMPING_STEP * inertia / physics_dt
+        raise ConfigError(
+            f"object.hinge_damping={obj_cfg.hinge_damping}: dt·c/I = {x:.3g} on {obj_cfg.name} (I = {inertia:.3g} "
+            f"kg·m²) at the {physics_dt * 1e3:g} ms physics step (controller.control_dt / hand.substeps) exceeds "
+            f"{MAX_DAMPING_STEP}: use object.hinge_damping ≤ {limit:.3g}, more hand.substeps, or object.hinge_friction")
 
 
 class HingedObject:
-    """A fixed base at `position` and one link, the object, on a continuous joint about world z."""
+    """A fixed base at `position` and one link, the object, on a continuous joint about world z,
+    stepped every `physics_dt` seconds (the damper's stability depends on it)."""
 
-    def __init__(self, client, obj_cfg, position):
+    def __init__(self, client, obj_cfg, position, physics_dt: float):
         validate_object(obj_cfg)
+        mass, inertia = object_mass_and_inertia(obj_cfg)
+        validate_hinge(obj_cfg, float(inertia[2]), physics_dt)
         self.cfg, self.client = obj_cfg, client
         s = float(obj_cfg.size)
         h = float(obj_cfg.height) if obj_cfg.height is not None else 2 * s
@@ -62,8 +104,7 @@ class HingedObject:
             shape = dict(shapeType=client.GEOM_BOX, halfExtents=[s / 2] * 3)
         col = client.createCollisionShape(**shape)
         vis = self._visual(client, shape, s, h)
-        mass, inertia = object_mass_and_inertia(obj_cfg)
-        self.mass = mass
+        self.mass, self.inertia = mass, float(inertia[2])
         self.position = np.asarray(position, dtype=float)
         self.body = client.createMultiBody(
             baseMass=0, basePosition=self.position.tolist(),
@@ -71,8 +112,10 @@ class HingedObject:
             linkPositions=[[0, 0, 0]], linkOrientations=[[0, 0, 0, 1]],
             linkInertialFramePositions=[[0, 0, 0]], linkInertialFrameOrientations=[[0, 0, 0, 1]],
             linkParentIndices=[0], linkJointTypes=[client.JOINT_REVOLUTE], linkJointAxis=[[0, 0, 1]])
-        # PyBullet's default velocity motor would lock the hinge, its default damping slow it.
-        client.setJointMotorControl2(self.body, 0, client.VELOCITY_CONTROL, force=0)
+        # The friction motor: target speed 0, at most hinge_friction N·m (0: a free hinge; PyBullet's
+        # default motor force would lock it). PyBullet's default damping is replaced by ours.
+        client.setJointMotorControl2(self.body, 0, client.VELOCITY_CONTROL, targetVelocity=0.0,
+                                     force=float(obj_cfg.hinge_friction))
         client.changeDynamics(self.body, 0, localInertiaDiagonal=inertia.tolist(), linearDamping=0,
                               angularDamping=0, jointDamping=float(obj_cfg.hinge_damping),
                               lateralFriction=float(obj_cfg.friction))

@@ -11,6 +11,7 @@ from cpg_lab.sim.client import make_client
 from cpg_lab.sim.controller import pd_torque
 from cpg_lab.sim.hand import DOF_SLOTS, Hand
 from cpg_lab.sim.objects import HingedObject, object_radius
+from cpg_lab.sim.reward import reward_divisor, reward_of_rotation
 
 CONTACT_STATES = ("none", "index", "thumb", "both")
 SENSING = ("full", "learning")  # what a trial reads besides the law's joints (Simulation.run_trial)
@@ -99,7 +100,8 @@ class Simulation:
         scale = float(hand_cfg.scale)
         position = np.asarray(hand_cfg.object_anchor) * scale + \
             np.asarray(hand_cfg.object_offset) * object_radius(cfg.object)
-        self.object = HingedObject(c, cfg.object, position)
+        self.object = HingedObject(c, cfg.object, position, self.physics_dt)
+        self.reward_divisor = reward_divisor(str(cfg.task.reward_unit), self.steps * ctrl.control_dt)
         for link in hand.unreachable:  # Bullet never tests these pairs (hand.unreachable_links)
             c.setCollisionFilterPair(body, self.object.body, link, 0, enableCollision=0)
         self.kp = np.array([d.kp for d in hand.dofs]) * ctrl.gain_scale
@@ -256,10 +258,10 @@ class Simulation:
             f"{self.substeps}) or raise controller.armature_factor")
 
     def reward(self, rec: TrialRecord) -> float:
-        """Net rotation, |·| unless task.direction names a sense, × task.reward_scale (SPEC §2)."""
+        """Net rotation, |·| unless task.direction names a sense, in task.reward_unit, × task.reward_scale
+        (Sect. 2; docs/cpg_and_learner.md, "The reward")."""
         task = self.cfg.task
-        rotation = rec.rotation if task.direction == 0 else task.direction * rec.rotation
-        return float(task.reward_scale * (abs(rotation) if task.direction == 0 else rotation))
+        return reward_of_rotation(rec.rotation, int(task.direction), self.reward_divisor, float(task.reward_scale))
 
     # -- pictures -----------------------------------------------------------------------------
     def render_pose(self, q_all: dict[str, float], object_angle: float, width: int = 320,
