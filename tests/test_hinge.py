@@ -184,7 +184,7 @@ def test_the_refused_damper_is_unstable(configs):
     finally:
         client.disconnect()
     x = damping_step(1e-2, inertia, dt)
-    assert x > 2 * MAX_DAMPING_STEP * 10
+    assert x == pytest.approx(17.43, abs=0.01)  # past 2: the explicit step grows the spin
     assert omegas[0] == pytest.approx(damped_speed(OMEGA0, x), rel=1e-9) and omegas[0] < -80
     assert abs(omegas[1]) == pytest.approx(100.0)
 
