@@ -81,7 +81,8 @@ def trial(sim: Simulation, params: dict, t: np.ndarray) -> dict:
             **rec.contact_fractions(), "alternations": finger_alternations(rec.contact)}
 
 
-def probe(hand: str, obj: str, samples: int, top: int, added: int, seed: int, overrides=()) -> pd.DataFrame:
+def probe(hand: str, obj: str, samples: int, top: int, added: int, seed: int, overrides=(),
+          conditions=("index", "thumb")) -> pd.DataFrame:
     cfg = compose_config([f"hand={hand}", f"object={obj}", *overrides])
     sim = Simulation(cfg)
     t = np.arange(sim.steps) * float(cfg.controller.control_dt)
@@ -89,6 +90,8 @@ def probe(hand: str, obj: str, samples: int, top: int, added: int, seed: int, ov
     rows = []
     try:
         for condition, slots in (("index", INDEX), ("thumb", THUMB)):
+            if condition not in conditions:
+                continue
             for k in range(samples):
                 p = draw(rng, slots)
                 rows.append({"condition": condition, "sample": k, "base": -1, **p, **trial(sim, p, t)})

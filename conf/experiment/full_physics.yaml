@@ -5,6 +5,7 @@
 # (docs/physics.md, "the faster physics", and the study that compares the two); runs made before it were
 # made on this one.
 #   python run.py +experiment=full_physics
+experiment_name: full_physics  # its own folders: the same overrides on the default model never share one
 controller:
   gravity_compensation: true
   gravity: [0.0, 0.0, -9.81]
