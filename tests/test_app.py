@@ -265,9 +265,9 @@ def test_a_finished_run_keeps_the_config_it_was_made_with(tmp_path):
     run(["trials=3", *FAST], tmp_path)
     folder = run_dirs(tmp_path, "runs")[0]
     made_with = (folder / ".hydra" / "config.yaml").read_text()
-    assert "solver_iterations: 20" in made_with
+    assert "solver_iterations: 50" in made_with
     unnamed = "hydra.job.config.override_dirname.exclude_keys=[controller.solver_iterations]"
-    res = run(["trials=3", *FAST, "controller.solver_iterations=30", unnamed], tmp_path)
+    res = run(["trials=3", *FAST, "controller.solver_iterations=20", unnamed], tmp_path)
     assert run_dirs(tmp_path, "runs") == [folder]
     assert "finished under another config" in res.stderr + res.stdout
     assert (folder / ".hydra" / "config.yaml").read_text() == made_with

@@ -11,4 +11,4 @@ gravity_compensation: false
 gravity: [0.0, 0.0, 0.0]
 max_joint_velocity: 90.0        # rad/s: above it (Bullet clamps at 100) the physics is called diverged
 max_range_excursion_deg: 10.0   # a DOF this far past its range: diverged too
-solver_iterations: 20  # at convergence (docs/physics.md, the study); Bullet's default is 50
+solver_iterations: 50  # Bullet's default: 20 changed the iCub's tracking and impacts (docs/physics.md, the study)
