@@ -1,9 +1,10 @@
 # @package _global_
 # The unsimplified physics model: gravity on the hand and compensated by g(q) from inverse dynamics at every
 # sub-step (Eq 13), held joints held by position motors, finger links as a cylinder + a sphere, every link
-# tested against the object, Bullet's 50 solver iterations. The default model makes each of these cheaper
-# (docs/physics.md, "the faster physics", and the study that compares the two); runs made before it were
-# made on this one.
+# tested against the object, Bullet's 50 solver iterations. The default model takes three of the cheaper
+# readings — no gravity, capsules, the contact filter (docs/physics.md, "the faster physics", and the study
+# that chose them). The free-hinge reference runs (analysis/reference/free_hinge) were made on this model,
+# with a g(q) that left out the coupled followers' load.
 #   python run.py +experiment=full_physics
 experiment_name: full_physics  # its own folders: the same overrides on the default model never share one
 controller:
