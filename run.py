@@ -10,6 +10,8 @@ from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from cpg_lab.app.experiment import run_experiment
+from cpg_lab.app.lock import RunLocked
+from cpg_lab.app.stops import RunStopped
 from cpg_lab.config.errors import ConfigError, PhysicsDiverged
 from cpg_lab.config.schema import register_configs
 
@@ -25,11 +27,20 @@ def flags_first(argv: list[str]) -> list[str]:
 
 @hydra.main(config_path="conf", config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> float:
+    sweep = HydraConfig.get().mode == RunMode.MULTIRUN
     try:
         result = run_experiment(cfg, Path(HydraConfig.get().runtime.output_dir))
+    except RunStopped as err:  # SIGTERM/SIGINT: its line (where to resume) is logged; the sweep stops too
+        sys.exit(err.exit_code)
+    except RunLocked as err:
+        if sweep:  # another process runs this job: skip it, the sweep's other jobs go on
+            print(f"skipped: {err}", file=sys.stderr)
+            return float("nan")
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
     except (ConfigError, PhysicsDiverged) as err:
         print(f"error: {err}", file=sys.stderr)
-        if isinstance(err, PhysicsDiverged) and HydraConfig.get().mode == RunMode.MULTIRUN:
+        if isinstance(err, PhysicsDiverged) and sweep:
             # One run's physics, not the sweep's config: the other jobs go on. The run folder's
             # failed.txt holds this line (scripts/sweep.sh lists them); a single run exits 2.
             return float("nan")

@@ -135,7 +135,7 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
     run(args, tmp_path / "whole")
     proc = subprocess.Popen(RUN + args, cwd=tmp_path / "killed", stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 300
-    while not list((tmp_path / "killed").rglob("checkpoint.pkl")) and time.time() < deadline:
+    while not list((tmp_path / "killed").rglob("checkpoint.npz")) and time.time() < deadline:
         time.sleep(0.05)
     time.sleep(0.3)
     os.kill(proc.pid, signal.SIGKILL)
@@ -208,10 +208,10 @@ def test_corrupt_checkpoint(finished):
     run(args, finished)
     folder = [f for f in run_dirs(finished, "runs") if "seed=5" in f.name][0]
     (folder / "result.json").unlink()  # make it an interrupted run with a damaged checkpoint
-    (folder / "checkpoint.pkl").write_bytes(b"\x80\x04garbage")
+    (folder / "checkpoint.npz").write_bytes(b"\x80\x04garbage")
     res = run(args, finished, check=False)
     assert res.returncode == 2
-    assert f"error: checkpoint {folder / 'checkpoint.pkl'} is corrupt" in res.stderr and "Traceback" not in res.stderr
+    assert f"error: checkpoint {folder / 'checkpoint.npz'} is corrupt" in res.stderr and "Traceback" not in res.stderr
 
 
 def _run_in_terminal(args, cwd) -> str:

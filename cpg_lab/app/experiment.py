@@ -11,7 +11,9 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from cpg_lab.app.lock import RunLock
 from cpg_lab.app.outputs import RunFolder
+from cpg_lab.app.stops import RunStopped, StopSignals, signal_name
 from cpg_lab.config.errors import ConfigError, PhysicsDiverged
 from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.base import build_learner
@@ -159,9 +161,33 @@ def _progress(cfg: DictConfig, start: int, total: int):
 
 
 def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
-    """Run (or resume, or skip if finished) the run whose folder is run_dir. Returns result.json's dict."""
+    """Run (or resume, or skip if finished) the run whose folder is run_dir. Returns result.json's dict.
+
+    The folder is owned (run.lock) from before the finished check to every exit; SIGTERM and SIGINT
+    end the run after its current trial with a checkpoint (RunStopped); docs/app.md says what each
+    stop leaves behind."""
     folder = RunFolder(run_dir)
     folder.check_writable()
+    lock = RunLock(folder.path)
+    taken_over = lock.acquire()
+    try:
+        if taken_over:
+            log.warning(taken_over)
+        return _run_owned(cfg, folder)
+    finally:
+        lock.release()
+
+
+def _evals_to_plain(evals: dict[int, dict[str, float]]) -> list:
+    return [[trial, rewards] for trial, rewards in evals.items()]
+
+
+def _evals_from_plain(pairs: list) -> dict[int, dict[str, float]]:
+    return {int(trial): rewards for trial, rewards in pairs}
+
+
+def _run_owned(cfg: DictConfig, folder: RunFolder) -> dict:
+    run_dir = folder.path
     me = identity(cfg)
     if folder.finished and not cfg.overwrite:
         if folder.restore_first_config(me):
@@ -173,48 +199,78 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
         return folder.read_result()
     if cfg.overwrite:
         folder.clear()
+    checkpoint = folder.load_checkpoint()  # before building anything: a bad checkpoint is one line
+    if checkpoint is not None and checkpoint[0]["config"] != me:
+        raise ConfigError(f"checkpoint in {run_dir} was made with another config: delete it, or run "
+                          "with overwrite=true, to start this one afresh")
     folder.keep_first_config(me)
     exp = Experiment(cfg)
+    try:
+        return _trials(cfg, folder, exp, me, checkpoint)
+    finally:
+        exp.close()
+
+
+def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkpoint) -> dict:
+    run_dir = folder.path
     trials = int(cfg.trials)
     rollout_at = {t % trials for t in cfg.rollout_trials}
     rows: list[dict] = []
     start = 0
     evals: dict[int, float] = {}
-    state = folder.load_checkpoint()
-    if state is not None:
-        if state["config"] != me:
-            raise ConfigError(f"checkpoint in {run_dir} was made with another config: delete it, or run "
-                              "with overwrite=true, to start this one afresh")
-        exp.load_state_dict(state["experiment"] if "experiment" in state else {"learner": state["learner"],
-                            "rng": exp.rng.bit_generator.state})  # checkpoints from before curricula
-        rows, start, evals = state["rows"], state["next_trial"], state["evals"]
+    state = None
+    if checkpoint is not None:
+        state, rows = checkpoint
+        try:
+            exp.load_state_dict(state["experiment"])
+        except (KeyError, TypeError, ValueError) as err:
+            raise ConfigError(f"checkpoint {folder.checkpoint_path} does not fit this run ({err}): delete it "
+                              "to restart this run from trial 0") from None
+        start, evals = int(state["next_trial"]), _evals_from_plain(state["evals"])
         log.info("resuming %s at trial %d of %d", run_dir, start, trials)
     started_at = time.time()
     bar, mode = _progress(cfg, start, trials)
     t0 = time.perf_counter()
-    wall_before = state["wall_time_s"] if state else 0.0
-    for trial in range(start, trials):
-        try:
-            rows.append(exp.trial(trial))
-            if trial in rollout_at or trial == trials - 1 or (cfg.eval_every and (trial + 1) % cfg.eval_every == 0):
-                evals[trial] = exp.evaluate(trial, rows[-1], folder if trial in rollout_at else None)
-        except PhysicsDiverged as err:   # which trial: the last checkpoint is before it (resuming repeats it)
-            stopped = PhysicsDiverged(f"trial {trial}: {err}")
-            folder.write_failure(str(stopped))
-            raise stopped from err
-        done = trial + 1
-        recent = float(np.mean([r["reward"] for r in rows[-50:]]))
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix(reward=f"{recent:.2f}")
-        elif mode == "log" and (done % cfg.log_every == 0 or done == trials):
-            rate = (time.perf_counter() - t0) / (done - start)
-            log.info("trial %d/%d  recent reward %.3f  ETA %.0f s", done, trials, recent, rate * (trials - done))
-        if done % cfg.checkpoint_every == 0 or done == trials:
-            folder.write_trials(rows)
-            folder.save_checkpoint({"next_trial": done, "experiment": exp.state_dict(), "rows": rows,
-                                    "evals": evals, "config": me,
-                                    "wall_time_s": wall_before + time.perf_counter() - t0})
+    wall_before = float(state["wall_time_s"]) if state else 0.0
+
+    def checkpoint_at(done: int) -> None:
+        """trials.parquet, then checkpoint.npz holding the same rows (each written atomically)."""
+        rows_parquet = folder.write_trials(rows)
+        folder.save_checkpoint({"next_trial": done, "experiment": exp.state_dict(),
+                                "evals": _evals_to_plain(evals), "config": me,
+                                "wall_time_s": wall_before + time.perf_counter() - t0}, rows_parquet)
+
+    with StopSignals() as stop:
+        for trial in range(start, trials):
+            try:
+                rows.append(exp.trial(trial))
+                if trial in rollout_at or trial == trials - 1 or (cfg.eval_every and (trial + 1) % cfg.eval_every == 0):
+                    evals[trial] = exp.evaluate(trial, rows[-1], folder if trial in rollout_at else None)
+            except PhysicsDiverged as err:   # which trial: the last checkpoint is before it (resuming repeats it)
+                stopped = PhysicsDiverged(f"trial {trial}: {err}")
+                folder.write_failure(str(stopped))
+                raise stopped from err
+            done = trial + 1
+            recent = float(np.mean([r["reward"] for r in rows[-50:]]))
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(reward=f"{recent:.2f}")
+            elif mode == "log" and (done % cfg.log_every == 0 or done == trials):
+                rate = (time.perf_counter() - t0) / (done - start)
+                log.info("trial %d/%d  recent reward %.3f  ETA %.0f s", done, trials, recent, rate * (trials - done))
+            written = done % cfg.checkpoint_every == 0 or done == trials
+            if written:
+                checkpoint_at(done)
+            if stop.requested is not None and done < trials:
+                if not written:
+                    checkpoint_at(done)
+                if bar is not None:
+                    bar.close()
+                message = (f"stopped by {signal_name(stop.requested)} after trial {done} of {trials}: checkpoint "
+                           f"{folder.checkpoint_path}; the same command resumes this run at trial {done}")
+                log.warning(message)
+                stop.hand_over()  # a scheduler's own handler (submitit: requeue the job) takes it from here
+                raise RunStopped(message, stop.requested)
     if bar is not None:
         bar.close()
     n_final = max(1, int(round(cfg.final_fraction * trials)))
@@ -234,5 +290,4 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
     folder.write_result(result)
     log.info("finished %s: final reward %.3f (mean of the last %d trials), noise-free %.3f",
              run_dir, result["final_reward"], n_final, result["final_reward_eval"])
-    exp.close()
     return result

@@ -1,13 +1,24 @@
-"""A run folder's files: atomic writes, the checkpoint, the finished mark (docs/architecture.md)."""
+"""A run folder's files: atomic writes, the checkpoint, the finished mark (docs/architecture.md).
+
+The checkpoint is data, never code (docs/app.md, "Checkpoints"): one `.npz` archive, read with
+numpy's `allow_pickle=False`, holding
+- `meta`: UTF-8 JSON `{"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "state": ...}`,
+  where the state tree's arrays and numpy scalars stand as `{"__ndarray__": name}` and
+  `{"__scalar__": name}` for the archive member `name`;
+- `rows`: the trials so far, the very bytes of `trials.parquet` at that trial;
+- `array.N`: the arrays of the state tree.
+"""
 from __future__ import annotations
 
+import io
 import json
 import os
-import pickle
 import shutil
 import tempfile
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from cpg_lab.config.errors import ConfigError
@@ -15,7 +26,11 @@ from cpg_lab.config.errors import ConfigError
 RESULT = "result.json"
 FIRST_HYDRA = "run_config"  # the .hydra/ files of a run's first start: Hydra rewrites .hydra/ at every launch
 IDENTITY = "identity.yaml"  # in run_config/: the resolved config that decides the run's numbers
-CHECKPOINT = "checkpoint.pkl"
+CHECKPOINT = "checkpoint.npz"
+LEGACY_CHECKPOINT = "checkpoint.pkl"  # the pickle of older versions: refused (it would run code), converted on request
+CONVERTER = "scripts/convert_checkpoint.py"
+CHECKPOINT_FORMAT = "cpg_lab checkpoint"
+CHECKPOINT_VERSION = 1
 TRIALS = "trials.parquet"
 ROLLOUTS = "rollouts"
 FAILED = "failed.txt"  # the one-line error of a run that stopped (physics diverged); gone once it finishes
@@ -38,11 +53,107 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
         raise
 
 
-def write_parquet(path: Path, frame: pd.DataFrame) -> None:
-    import io
+def parquet_bytes(frame: pd.DataFrame) -> bytes:
     buf = io.BytesIO()
     frame.to_parquet(buf, index=False)
-    atomic_write_bytes(path, buf.getvalue())
+    return buf.getvalue()
+
+
+def write_parquet(path: Path, frame: pd.DataFrame) -> None:
+    atomic_write_bytes(path, parquet_bytes(frame))
+
+
+class WriteFailed(ConfigError):
+    """A run-folder file could not be written (disk full, quota, read-only): the previous file is whole."""
+
+
+def write_run_file(path: Path, data: bytes) -> None:
+    """atomic_write_bytes, with an OSError turned into one line naming the path (the old file stays whole)."""
+    try:
+        atomic_write_bytes(path, data)
+    except OSError as err:
+        raise WriteFailed(f"could not write {path} ({err.strerror or err}): the previous {path.name}, if any, "
+                          "is whole; free space (or fix the disk) and run the same command again to resume "
+                          "from the last checkpoint") from None
+
+
+# ---------------------------------------------------------------- the checkpoint as data
+def to_plain(value: Any, arrays: dict[str, np.ndarray]) -> Any:
+    """A state tree as JSON-able data; its arrays (and numpy scalars, kept exact) go into `arrays`.
+
+    Accepts dicts with string keys, lists, tuples (read back as lists), str, int, float, bool, None,
+    numpy arrays of a non-object dtype and numpy scalars; anything else (an object, bytes, a function)
+    raises TypeError: a learner's state_dict() must be plain data (docs/architecture.md)."""
+    if isinstance(value, dict):
+        out = {}
+        for k, v in value.items():
+            if not isinstance(k, str) or k in ("__ndarray__", "__scalar__"):
+                raise TypeError(f"checkpoint state: dict key {k!r} is not a plain string key")
+            out[k] = to_plain(v, arrays)
+        return out
+    if isinstance(value, (list, tuple)):
+        return [to_plain(v, arrays) for v in value]
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    if isinstance(value, (np.ndarray, np.generic)):
+        if value.dtype.hasobject or value.dtype.kind == "V":
+            raise TypeError(f"checkpoint state: an array of dtype {value.dtype} is not plain data")
+        name = f"array.{len(arrays)}"
+        arrays[name] = np.asarray(value)
+        return {"__ndarray__" if isinstance(value, np.ndarray) else "__scalar__": name}
+    raise TypeError(f"checkpoint state: a {type(value).__name__} is not plain data "
+                    "(numpy arrays, numbers, strings, lists, dicts)")
+
+
+def from_plain(value: Any, arrays: Any) -> Any:
+    """The inverse of to_plain: `arrays` maps member names to arrays (an open npz archive)."""
+    if isinstance(value, dict):
+        if set(value) == {"__ndarray__"}:
+            return np.array(arrays[value["__ndarray__"]])
+        if set(value) == {"__scalar__"}:
+            return np.array(arrays[value["__scalar__"]])[()]
+        return {k: from_plain(v, arrays) for k, v in value.items()}
+    if isinstance(value, list):
+        return [from_plain(v, arrays) for v in value]
+    return value
+
+
+def rows_from_parquet(data: bytes) -> list[dict]:
+    """trials.parquet's rows as the run loop keeps them (a dict per trial, plain Python values)."""
+    frame = pd.read_parquet(io.BytesIO(data))
+    columns = list(frame.columns)
+    values = [frame[c].tolist() for c in columns]
+    return [dict(zip(columns, row)) for row in zip(*values)]
+
+
+def checkpoint_bytes(state: dict, rows_parquet: bytes) -> bytes:
+    """A checkpoint file's bytes: the state tree as JSON + arrays, the rows as parquet (module doc)."""
+    arrays: dict[str, np.ndarray] = {}
+    meta = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "state": to_plain(state, arrays)}
+    buf = io.BytesIO()
+    np.savez(buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
+             rows=np.frombuffer(rows_parquet, dtype=np.uint8), **arrays)
+    return buf.getvalue()
+
+
+def read_checkpoint_bytes(data: bytes) -> tuple[dict, list[dict]]:
+    """(state, rows) of a checkpoint file; ValueError (or another error of the readers) if it is damaged,
+    CheckpointTooNew if a later version of cpg_lab wrote it. Nothing in it can run as code."""
+    with np.load(io.BytesIO(data), allow_pickle=False) as archive:
+        meta = json.loads(archive["meta"].tobytes().decode())
+        if not isinstance(meta, dict) or meta.get("format") != CHECKPOINT_FORMAT:
+            raise ValueError("not a cpg_lab checkpoint")
+        if not isinstance(meta.get("version"), int):
+            raise ValueError("no format version")
+        if meta["version"] > CHECKPOINT_VERSION:
+            raise CheckpointTooNew(meta["version"])
+        state = from_plain(meta["state"], archive)
+        rows = rows_from_parquet(archive["rows"].tobytes())
+    return state, rows
+
+
+class CheckpointTooNew(Exception):
+    """A checkpoint of a later format version than this code reads."""
 
 
 def ensure_writable(folder: Path, key: str = "paths.output_dir") -> None:
@@ -60,7 +171,12 @@ class RunFolder:
         self.path = Path(path)
 
     def check_writable(self) -> None:
-        ensure_writable(self.path, key="the run folder")
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+            tempfile.TemporaryFile(dir=self.path).close()
+        except OSError as err:
+            raise ConfigError(f"run folder {self.path} cannot be written ({err.strerror}): copy it to a "
+                              "disk you can write and run there (paths.output_dir=...)") from None
 
     @property
     def finished(self) -> bool:
@@ -70,21 +186,24 @@ class RunFolder:
         return json.loads((self.path / RESULT).read_text())
 
     def write_result(self, result: dict) -> None:
-        atomic_write_bytes(self.path / RESULT, (json.dumps(result, indent=2) + "\n").encode())
+        write_run_file(self.path / RESULT, (json.dumps(result, indent=2) + "\n").encode())
         (self.path / FAILED).unlink(missing_ok=True)
 
     def write_failure(self, message: str) -> None:
         """Mark a run that stopped with an error (its checkpoint, if any, stays: it resumes from there)."""
-        atomic_write_bytes(self.path / FAILED, (message + "\n").encode())
+        write_run_file(self.path / FAILED, (message + "\n").encode())
 
-    def write_trials(self, rows: list[dict]) -> None:
-        write_parquet(self.path / TRIALS, pd.DataFrame(rows))
+    def write_trials(self, rows: list[dict]) -> bytes:
+        """trials.parquet from the rows so far; returns its bytes (the checkpoint holds the same)."""
+        data = parquet_bytes(pd.DataFrame(rows))
+        write_run_file(self.path / TRIALS, data)
+        return data
 
     def write_rollout(self, trial: int, columns: dict, object_name: str | None = None) -> Path:
         """rollouts/trial_N.parquet; with several objects, rollouts/<object>/trial_N.parquet."""
         folder = self.path / ROLLOUTS if object_name is None else self.path / ROLLOUTS / object_name
         path = folder / f"trial_{trial:06d}.parquet"
-        write_parquet(path, pd.DataFrame(columns))
+        write_run_file(path, parquet_bytes(pd.DataFrame(columns)))
         return path
 
     def keep_first_config(self, identity: str) -> None:
@@ -98,7 +217,7 @@ class RunFolder:
         if hydra_dir.is_dir():
             for f in hydra_dir.iterdir():
                 shutil.copy2(f, first / f.name)
-        atomic_write_bytes(first / IDENTITY, identity.encode())
+        write_run_file(first / IDENTITY, identity.encode())
 
     def restore_first_config(self, identity: str) -> bool:
         """For a finished run: put .hydra/ back as the run was made; returns whether the config that
@@ -113,26 +232,41 @@ class RunFolder:
         saved = first / IDENTITY
         return saved.is_file() and saved.read_text() != identity
 
-    def save_checkpoint(self, state: dict) -> None:
-        atomic_write_bytes(self.path / CHECKPOINT, pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
+    @property
+    def checkpoint_path(self) -> Path:
+        return self.path / CHECKPOINT
 
-    def load_checkpoint(self) -> dict | None:
-        path = self.path / CHECKPOINT
+    def save_checkpoint(self, state: dict, rows_parquet: bytes) -> None:
+        """checkpoint.npz, atomically: `state` (plain data, see to_plain) and the rows' parquet bytes."""
+        write_run_file(self.checkpoint_path, checkpoint_bytes(state, rows_parquet))
+
+    def load_checkpoint(self) -> tuple[dict, list[dict]] | None:
+        """(state, rows) of the checkpoint, None if there is none. An old pickle is never opened."""
+        path = self.checkpoint_path
         if not path.exists():
+            legacy = self.path / LEGACY_CHECKPOINT
+            if legacy.exists():
+                raise ConfigError(f"{legacy} is a checkpoint of the old pickle format, which can run code when "
+                                  f"read, so it is not read: if you trust whoever made it, convert it with "
+                                  f"`python {CONVERTER} {legacy}`; or delete it to restart this run from trial 0")
             return None
         try:
-            state = pickle.loads(path.read_bytes())
-            if not isinstance(state, dict) or not {"next_trial", "rows", "config"} <= set(state) \
-                    or not {"experiment", "learner"} & set(state):
+            state, rows = read_checkpoint_bytes(path.read_bytes())
+            if not isinstance(state, dict) or not {"next_trial", "experiment", "evals", "config"} <= set(state) \
+                    or len(rows) != state["next_trial"]:
                 raise ValueError("missing keys")
-        except Exception as err:  # any unpickling failure means the same thing to the user
+        except CheckpointTooNew as err:
+            raise ConfigError(f"checkpoint {path} has format version {err.args[0]}, newer than this cpg_lab reads "
+                              f"({CHECKPOINT_VERSION}): resume it with the cpg_lab that made it, or delete it to "
+                              "restart this run from trial 0") from None
+        except Exception as err:  # any damage means the same thing to the user
             raise ConfigError(f"checkpoint {path} is corrupt ({type(err).__name__}): delete it to restart "
                               "this run from trial 0") from None
-        return state
+        return state, rows
 
     def clear(self) -> None:
         """Remove a previous run's results (overwrite=true), keeping Hydra's files."""
-        for name in (RESULT, CHECKPOINT, TRIALS, FAILED):
+        for name in (RESULT, CHECKPOINT, LEGACY_CHECKPOINT, TRIALS, FAILED):
             (self.path / name).unlink(missing_ok=True)
         shutil.rmtree(self.path / ROLLOUTS, ignore_errors=True)
         shutil.rmtree(self.path / FIRST_HYDRA, ignore_errors=True)

@@ -11,12 +11,11 @@ any other code, and not saved by pickling the optimiser (a pickled np.random.ran
 to a detached copy). So each optimiser gets a private np.random.RandomState seeded with the integer
 cma's `seed` option would pass to np.random.seed: proposals are bit for bit those of plain
 `cma.CMAEvolutionStrategy(x0, sigma0, {'seed': s, 'bounds': [0, 1], ...})` (s ≥ 1; cma reads 0 as
-"the time"), yet nothing else can disturb them and the generator travels inside the pickled state.
+"the time"), yet nothing else can disturb them; a checkpoint replays the draws from the seed.
 """
 from __future__ import annotations
 
 import math
-import pickle
 from typing import Any
 
 import numpy as np
@@ -44,6 +43,7 @@ class _Optimiser:
         self.es = es
         self.population: list[np.ndarray] | None = None   # es.ask()'s candidates, as returned
         self.fitness: list[float] = []                     # −reward of the candidates told so far
+        self.history: list[list[float]] = []               # the fitness of every population told (state_dict)
 
     @property
     def popsize(self) -> int:
@@ -213,6 +213,7 @@ class CMAES:
         generation = int(opt.es.countiter)
         if len(opt.fitness) == len(opt.population):
             opt.es.tell(opt.population, opt.fitness)
+            opt.history.append(opt.fitness)
             opt.population, opt.fitness = None, []
         told = self.trial
         self.trial += 1
@@ -222,26 +223,53 @@ class CMAES:
 
     # ------------------------------------------------------------------ checkpointing
     def state_dict(self) -> dict[str, Any]:
-        """A plain dict; `optimisers` is one pickle of every CMAEvolutionStrategy (its private RNG
-        inside), the population being served and its rewards so far, so it resumes bit for bit —
-        also between ask and tell, and in the middle of a population."""
-        blob = pickle.dumps({"codes": self._codes, "optimisers": self._optimisers,
-                             "last": self._last, "pending": self._pending,
-                             "pending_sigma": self._pending_sigma},
-                            protocol=pickle.HIGHEST_PROTOCOL)
+        """Plain data from which load_state_dict() rebuilds every optimiser by replaying its history
+        from the seed: per input code, the fitness of every population told (`told`, one row per
+        generation), the fitness of the population being served so far (`serving`, with `served`
+        saying whether it was asked), and a check (`mean`, `sigma`, `countiter`) that the replay
+        must reproduce exactly. Resumes bit for bit, also between ask and tell and mid-population."""
+        optimisers = []
+        for opt in self._optimisers:
+            es = opt.es
+            optimisers.append({
+                "told": np.array(opt.history, dtype=float).reshape(len(opt.history), opt.popsize),
+                "served": opt.population is not None, "serving": np.array(opt.fitness, dtype=float),
+                "mean": np.array(es.mean, dtype=float), "sigma": float(es.sigma),
+                "countiter": int(es.countiter)})
         return {"name": self.name, "n_outputs": self.n_outputs, "n_inputs": self.n_inputs,
                 "trials": self.trials, "trial": self.trial, "cma_version": self._cma.__version__,
-                "optimisers": blob}
+                "seed": self.seed, "codes": [np.frombuffer(code, dtype=float).copy() for code in self._codes],
+                "optimisers": optimisers, "last": self._last, "pending": self._pending,
+                "pending_sigma": float(self._pending_sigma)}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Restore a state_dict() exactly; the learner's shape must match."""
+        """Restore a state_dict() exactly (replaying each optimiser's history); the learner's shape must
+        match, and the replay must reproduce the saved mean and σ bit for bit."""
         for key in ("name", "n_outputs", "n_inputs", "trials"):
             if state.get(key) != getattr(self, key):
                 raise ValueError(f"checkpoint {key}={state.get(key)!r} does not match this "
                                  f"learner's {getattr(self, key)!r}")
-        inner = pickle.loads(state["optimisers"])
-        self._codes = list(inner["codes"])
-        self._optimisers = list(inner["optimisers"])
-        self._last, self._pending = inner["last"], inner["pending"]
-        self._pending_sigma = float(inner["pending_sigma"])
+        codes = [np.ascontiguousarray(np.asarray(c, dtype=float)).tobytes() for c in state["codes"]]
+        self.seed = int(state["seed"])  # the replay draws from the seed the history was made with
+        optimisers = []
+        for k, saved in enumerate(state["optimisers"]):
+            opt = _Optimiser(self._new_es(k))
+            for fitness in np.asarray(saved["told"], dtype=float).reshape(-1, opt.popsize):
+                population = [np.asarray(c, dtype=float) for c in opt.es.ask()]
+                opt.es.tell(population, fitness.tolist())
+                opt.history.append(fitness.tolist())
+            if saved["served"]:
+                opt.population = [np.asarray(c, dtype=float) for c in opt.es.ask()]
+                opt.fitness = np.asarray(saved["serving"], dtype=float).tolist()
+            es = opt.es
+            if not (int(es.countiter) == int(saved["countiter"]) and float(es.sigma) == float(saved["sigma"])
+                    and np.array_equal(es.mean, np.asarray(saved["mean"]))):
+                raise ValueError(f"replaying CMA-ES optimiser {k} did not reproduce its saved state (made "
+                                 f"with cma {state.get('cma_version')}, this is cma {self._cma.__version__}): "
+                                 f"install cma=={state.get('cma_version')} to resume it")
+            optimisers.append(opt)
+        self._codes, self._optimisers = codes, optimisers
+        self._last = None if state["last"] is None else int(state["last"])
+        self._pending = None if state["pending"] is None else int(state["pending"])
+        self._pending_sigma = float(state["pending_sigma"])
         self.trial = int(state["trial"])
