@@ -166,6 +166,11 @@ def ensure_writable(folder: Path, key: str = "paths.output_dir") -> None:
                           f"set {key} to a folder you can write") from None
 
 
+def unwritable_run_folder(folder: Path, reason: str) -> ConfigError:
+    return ConfigError(f"run folder {folder} cannot be written ({reason}): copy it to a disk you can write "
+                       "and run there (paths.output_dir=...)")
+
+
 class RunFolder:
     def __init__(self, path: Path):
         self.path = Path(path)
@@ -175,8 +180,7 @@ class RunFolder:
             self.path.mkdir(parents=True, exist_ok=True)
             tempfile.TemporaryFile(dir=self.path).close()
         except OSError as err:
-            raise ConfigError(f"run folder {self.path} cannot be written ({err.strerror}): copy it to a "
-                              "disk you can write and run there (paths.output_dir=...)") from None
+            raise unwritable_run_folder(self.path, err.strerror) from None
 
     @property
     def finished(self) -> bool:
