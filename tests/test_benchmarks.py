@@ -17,6 +17,7 @@ CASES = {
     "bench_learner": (["--trials", "20", "--cpgs", "S", "H"], "ms"),
     "bench_run_loop": (["--trials", "4"], "run-loop overhead"),
     "bench_analysis": (["--trials", "40"], "load+draw"),
+    "bench_checkpoint": (["--trials", "30", "--repeat", "1"], "read npz"),
     "grid_cost": ([str(ROOT / "analysis" / "reference" / "friction")], "core-h"),
 }
 

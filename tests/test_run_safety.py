@@ -4,9 +4,11 @@ real physics; the only thing simulated is a full disk (an OSError from the opera
 from __future__ import annotations
 
 import errno
+import importlib.util
 import json
 import os
 import pickle
+import shutil
 import signal
 import socket
 import subprocess
@@ -25,7 +27,8 @@ from cpg_lab.app.outputs import (CHECKPOINT, LEGACY_CHECKPOINT, TRIALS, RunFolde
 from cpg_lab.learners import build_learner, input_code
 
 RUN = [sys.executable, str(ROOT / "run.py")]
-LONG = ["trials=150", "task.steps=60", "checkpoint_every=5", "cpg=C"]   # a few seconds: time to interrupt it
+CONVERTER = ROOT / "scripts" / "convert_checkpoint.py"
+LONG = ["trials=80", "task.steps=40", "checkpoint_every=5", "cpg=C"]   # a few seconds: time to interrupt it
 SHORT = ["trials=6", "task.steps=30", "checkpoint_every=3"]
 X = input_code(0.03, "sphere", 0.05)
 
@@ -66,6 +69,24 @@ def uninterrupted(tmp_path_factory):
     cwd = tmp_path_factory.mktemp("uninterrupted")
     run(LONG, cwd)
     return trials(folder_of(cwd))
+
+
+@pytest.fixture(scope="module")
+def short_template(tmp_path_factory):
+    """A finished SHORT run, made once; `interrupted` copies it and removes its result.json."""
+    cwd = tmp_path_factory.mktemp("short")
+    run(SHORT, cwd)
+    return cwd
+
+
+@pytest.fixture
+def interrupted(short_template, tmp_path):
+    """(cwd, run folder) of a SHORT run whose result.json is gone: what the next command resumes."""
+    cwd = tmp_path / "cwd"
+    shutil.copytree(short_template, cwd)
+    folder = folder_of(cwd)
+    (folder / "result.json").unlink()
+    return cwd, folder
 
 
 def one_error_line(stderr: str) -> str:
@@ -131,13 +152,14 @@ def test_a_cma_es_checkpoint_that_replays_differently_is_refused():
         build_learner(cfg, 12, len(X), 400, 3).load_state_dict(state)
 
 
-def test_an_old_pickle_is_refused_unread(tmp_path):
+def test_an_old_pickle_is_refused_unread(interrupted):
     """A pickle that would create a file when loaded: the run refuses it in one line naming the
     converter, exit 2, and the file is never created."""
-    run(SHORT, tmp_path)
-    folder = folder_of(tmp_path)
-    (folder / "result.json").unlink()
+    tmp_path, folder = interrupted
     (folder / CHECKPOINT).unlink()
+    control = tmp_path / "a_pickle_ran"
+    pickle.loads(pickle.dumps(_Payload(control)))
+    assert control.exists()                                             # the payload is live
     marker = tmp_path / "the_pickle_ran"
     (folder / LEGACY_CHECKPOINT).write_bytes(pickle.dumps(_Payload(marker)))
     res = run(SHORT, tmp_path, check=False)
@@ -155,10 +177,8 @@ class _Payload:
 
 
 @pytest.mark.parametrize("damage", ["truncated", "newer_version", "not_a_checkpoint"])
-def test_a_corrupt_checkpoint_of_the_new_format_is_one_line(tmp_path, damage):
-    run(SHORT, tmp_path)
-    folder = folder_of(tmp_path)
-    (folder / "result.json").unlink()
+def test_a_corrupt_checkpoint_of_the_new_format_is_one_line(interrupted, damage):
+    tmp_path, folder = interrupted
     path = folder / CHECKPOINT
     data = path.read_bytes()
     if damage == "truncated":
@@ -181,54 +201,62 @@ def test_a_corrupt_checkpoint_of_the_new_format_is_one_line(tmp_path, damage):
 
 
 def test_the_converter_turns_an_old_checkpoint_into_one_that_resumes_exactly(tmp_path, uninterrupted):
-    """An old-format checkpoint (the pickle older versions wrote: rows as dicts, evals keyed by trial,
-    CMA-ES optimisers pickled) → scripts/convert_checkpoint.py → the run resumes to the trials of one
-    that never stopped."""
-    args = [*LONG, "learner=cma_es"]
-    (tmp_path / "whole").mkdir()
-    run(args, tmp_path / "whole")
-    tmp_path = tmp_path / "stopped"
-    tmp_path.mkdir()
-    proc = start(args, tmp_path)
+    """An old-format checkpoint (the pickle older versions wrote: rows as dicts, evals keyed by trial)
+    → scripts/convert_checkpoint.py → the run resumes to the trials of one that never stopped."""
+    proc = start(LONG, tmp_path)
     wait_for(tmp_path, CHECKPOINT)
     proc.send_signal(signal.SIGTERM)
     assert proc.wait(timeout=300) == 128 + signal.SIGTERM
     folder = folder_of(tmp_path)
     state, rows = RunFolder(folder).load_checkpoint()
-    old_learner = _old_cma_state(state["experiment"]["learner"], args)
-    old = {"next_trial": state["next_trial"], "experiment": {"learner": old_learner, "rng": state["experiment"]["rng"]},
-           "rows": rows, "evals": {int(t): r for t, r in state["evals"]}, "config": state["config"],
+    old = {"next_trial": state["next_trial"], "experiment": state["experiment"], "rows": rows,
+           "evals": {int(t): r for t, r in state["evals"]}, "config": state["config"],
            "wall_time_s": state["wall_time_s"]}
     (folder / CHECKPOINT).unlink()
     (folder / LEGACY_CHECKPOINT).write_bytes(pickle.dumps(old, protocol=pickle.HIGHEST_PROTOCOL))
-    conv = subprocess.run([sys.executable, str(ROOT / "scripts" / "convert_checkpoint.py"), str(folder)],
-                          capture_output=True, text=True, timeout=300)
+    conv = subprocess.run([sys.executable, str(CONVERTER), str(folder)], capture_output=True, text=True, timeout=300)
     assert conv.returncode == 0, conv.stderr
     assert f"resumes at trial {state['next_trial']}" in conv.stdout
     converted, converted_rows = RunFolder(folder).load_checkpoint()
     pd.testing.assert_frame_equal(pd.DataFrame(converted_rows), pd.DataFrame(rows), check_exact=True)
-    again = subprocess.run([sys.executable, str(ROOT / "scripts" / "convert_checkpoint.py"), str(folder)],
-                           capture_output=True, text=True, timeout=300)
+    again = subprocess.run([sys.executable, str(CONVERTER), str(folder)], capture_output=True, text=True, timeout=300)
     assert again.returncode == 2 and "exists already" in again.stderr      # never over a new one
-    res = run(args, tmp_path)
+    res = run(LONG, tmp_path)
     assert f"resuming {folder} at trial {state['next_trial']}" in res.stdout + res.stderr
-    pd.testing.assert_frame_equal(trials(folder), trials(folder_of(tmp_path.parent / "whole")), check_exact=True)
+    pd.testing.assert_frame_equal(trials(folder), uninterrupted, check_exact=True)
 
 
-def _old_cma_state(plain: dict, args) -> dict:
-    """The CMA-ES state as older versions pickled it: the optimisers as objects in one pickle."""
-    from cpg_lab.app.experiment import Experiment
-    cfg = compose_config(args)
-    exp = Experiment(cfg)
-    try:
-        exp.learner.load_state_dict(plain)
-        learner = exp.learner
-        blob = pickle.dumps({"codes": learner._codes, "optimisers": learner._optimisers, "last": learner._last,
-                             "pending": learner._pending, "pending_sigma": learner._pending_sigma})
-    finally:
-        exp.close()
-    return {k: plain[k] for k in ("name", "n_outputs", "n_inputs", "trials", "trial", "cma_version")} | \
-        {"optimisers": blob}
+def proposals(learner, n):
+    out = []
+    for _ in range(n):
+        out.append(learner.ask(X))
+        learner.tell(reward_of(out[-1]))
+    return out
+
+
+@pytest.mark.parametrize("stop_at", [55, 66])
+def test_the_converter_turns_pickled_cma_es_optimisers_into_their_history(stop_at):
+    """Older versions pickled the CMA-ES optimisers; the converter rebuilds their history from the
+    trials' rewards, and the learner resumes to the proposals of one that never stopped (55: inside
+    a population of 11, 66: at its end)."""
+    spec = importlib.util.spec_from_file_location("convert_checkpoint", CONVERTER)
+    convert = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(convert)
+    cfg = compose_config(["learner=cma_es"]).learner
+    expected = proposals(build_learner(cfg, 12, len(X), 400, 3), 300)
+    first = build_learner(cfg, 12, len(X), 400, 3)
+    got = proposals(first, stop_at)
+    rows = [{"object": "sphere_small", "reward": reward_of(y)} for y in got]
+    old = {k: v for k, v in first.state_dict().items()
+           if k in ("name", "n_outputs", "n_inputs", "trials", "trial", "cma_version")}
+    old["optimisers"] = pickle.dumps({"codes": first._codes, "optimisers": first._optimisers, "last": first._last,
+                                      "pending": first._pending, "pending_sigma": first._pending_sigma})
+    state = convert.convert_cma(old, rows, first.seed)
+    to_plain(state, {})
+    resumed = build_learner(cfg, 12, len(X), 400, 999)
+    resumed.load_state_dict(state)
+    got.extend(proposals(resumed, 300 - stop_at))
+    assert len(got) == len(expected) and all(np.array_equal(a, b) for a, b in zip(got, expected))
 
 
 # -------------------------------------------------------------------- clean stops
@@ -243,13 +271,13 @@ def test_a_signal_mid_run_stops_after_the_trial_with_a_checkpoint_and_the_run_re
     lines = [ln for ln in (stdout + stderr).splitlines() if "stopped by" in ln]
     assert len(lines) == 1 and "Traceback" not in stderr, stderr[-2000:]
     done = int(lines[0].split(" after trial ")[1].split()[0])
-    assert f"stopped by {signal.Signals(sig).name} after trial {done} of 150: checkpoint {folder / CHECKPOINT}; " \
+    assert f"stopped by {signal.Signals(sig).name} after trial {done} of 80: checkpoint {folder / CHECKPOINT}; " \
            f"the same command resumes this run at trial {done}" in lines[0]
     state, rows = RunFolder(folder).load_checkpoint()
-    assert state["next_trial"] == done == len(rows) == len(trials(folder)) and 0 < done < 150
+    assert state["next_trial"] == done == len(rows) == len(trials(folder)) and 0 < done < 80
     assert not (folder / "result.json").exists() and not (folder / LOCK).exists()
     res = run(LONG, tmp_path)
-    assert f"resuming {folder} at trial {done} of 150" in res.stdout + res.stderr
+    assert f"resuming {folder} at trial {done} of 80" in res.stdout + res.stderr
     pd.testing.assert_frame_equal(trials(folder), uninterrupted, check_exact=True)
 
 
@@ -283,7 +311,11 @@ def test_a_second_process_on_a_run_folder_exits_2_naming_the_holder(tmp_path, un
     wait_for(tmp_path, CHECKPOINT)
     holder = json.loads(lock.read_text())
     assert holder["pid"] == first.pid and holder["host"] == socket.gethostname()
-    second = run(LONG, tmp_path, check=False)
+    first.send_signal(signal.SIGSTOP)   # it holds the folder, mid-run, however slow the second one starts
+    try:
+        second = run(LONG, tmp_path, check=False)
+    finally:
+        first.send_signal(signal.SIGCONT)
     line = one_error_line(second.stderr)
     assert second.returncode == 2 and f"is in use by pid {first.pid} on {socket.gethostname()}" in line
     _, stderr = first.communicate(timeout=300)
@@ -296,7 +328,11 @@ def test_a_second_process_on_a_run_folder_exits_2_naming_the_holder(tmp_path, un
 def test_in_a_sweep_the_held_job_is_skipped_and_the_others_go_on(tmp_path):
     first = start(["-m", "seed=0", *LONG], tmp_path)
     wait_for(tmp_path, LOCK)
-    sweep = run(["-m", "seed=0,1", *LONG], tmp_path)
+    first.send_signal(signal.SIGSTOP)   # it holds its job's folder however slow the sweep starts
+    try:
+        sweep = run(["-m", "seed=0,1", *LONG], tmp_path)
+    finally:
+        first.send_signal(signal.SIGCONT)
     line = one_error_line(sweep.stderr)
     assert line.startswith("skipped: run folder ") and f"in use by pid {first.pid}" in line
     assert first.wait(timeout=300) == 0
@@ -305,12 +341,10 @@ def test_in_a_sweep_the_held_job_is_skipped_and_the_others_go_on(tmp_path):
     assert results[0] == first.pid and results[1] != first.pid
 
 
-def test_a_stale_lock_is_taken_over(tmp_path):
+def test_a_stale_lock_is_taken_over(interrupted):
     gone = subprocess.Popen([sys.executable, "-c", "pass"])
     gone.wait()
-    run(SHORT, tmp_path)
-    folder = folder_of(tmp_path)
-    (folder / "result.json").unlink()
+    tmp_path, folder = interrupted
     stale = {"host": socket.gethostname(), "pid": gone.pid, "started_at": "2026-01-01T00:00:00Z"}
     (folder / LOCK).write_text(json.dumps(stale) + "\n")
     res = run(SHORT, tmp_path)
@@ -319,10 +353,8 @@ def test_a_stale_lock_is_taken_over(tmp_path):
 
 
 @pytest.mark.parametrize("kind", ["foreign_text", "folder"])
-def test_a_lock_file_that_is_not_ours_is_one_line(tmp_path, kind):
-    run(SHORT, tmp_path)
-    folder = folder_of(tmp_path)
-    (folder / "result.json").unlink()
+def test_a_lock_file_that_is_not_ours_is_one_line(interrupted, kind):
+    tmp_path, folder = interrupted
     if kind == "folder":
         (folder / LOCK).mkdir()
     else:
@@ -333,10 +365,8 @@ def test_a_lock_file_that_is_not_ours_is_one_line(tmp_path, kind):
     assert not (folder / "result.json").exists() and (folder / LOCK).exists()
 
 
-def test_a_run_folder_on_a_read_only_disk_is_one_line(tmp_path):
-    run(SHORT, tmp_path)
-    folder = folder_of(tmp_path)
-    (folder / "result.json").unlink()
+def test_a_run_folder_on_a_read_only_disk_is_one_line(interrupted):
+    tmp_path, folder = interrupted
     mounted = os.geteuid() == 0
     if mounted:   # root writes through permissions: make the folder a read-only mount
         if subprocess.run(["mount", "--bind", folder, folder]).returncode != 0:
