@@ -20,8 +20,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-import pyarrow as pa
-import pyarrow.parquet as pq
 
 from cpg_lab.config.errors import ConfigError
 
@@ -122,10 +120,10 @@ def from_plain(value: Any, arrays: Any) -> Any:
 
 def rows_from_parquet(data: bytes) -> list[dict]:
     """trials.parquet's rows as the run loop keeps them (a dict per trial, plain Python values)."""
-    table = pq.read_table(io.BytesIO(data))
-    columns = [table.column(i).to_numpy().tolist() if pa.types.is_floating(table.schema.field(i).type)
-               else table.column(i).to_pylist() for i in range(table.num_columns)]   # float nulls: NaN, as written
-    return [dict(zip(table.column_names, row)) for row in zip(*columns)]
+    frame = pd.read_parquet(io.BytesIO(data))
+    columns = list(frame.columns)
+    values = [frame[c].tolist() for c in columns]   # a column at a time: pandas' per-row paths are slower
+    return [dict(zip(columns, row)) for row in zip(*values)]
 
 
 def checkpoint_bytes(state: dict, rows_parquet: bytes) -> bytes:
