@@ -57,7 +57,7 @@ class StopSignals:
 
     def restore(self) -> None:
         for sig, previous in self._previous.items():
-            signal.signal(sig, previous)
+            signal.signal(sig, signal.SIG_DFL if previous is None else previous)  # None: set outside Python
         self._previous = {}
 
     def __exit__(self, *exc) -> None:
