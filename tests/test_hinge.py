@@ -202,4 +202,4 @@ def test_bad_hinge_input_is_one_line_before_any_trial(tmp_path, args, needle):
     lines = [line for line in res.stderr.splitlines()  # PyBullet's banner aside
              if line.strip() and not line.startswith("pybullet build time")]
     assert len(lines) == 1 and lines[0].startswith(needle), res.stderr[-2000:]
-    assert not list(tmp_path.rglob("trials.parquet")) and not list(tmp_path.rglob("checkpoint.pkl"))
+    assert not list(tmp_path.rglob("trials.parquet")) and not list(tmp_path.rglob("checkpoint.npz"))

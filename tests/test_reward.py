@@ -91,4 +91,4 @@ def test_unknown_reward_unit_is_one_line_before_any_trial(tmp_path):
     lines = [line for line in res.stderr.splitlines()  # PyBullet's banner aside
              if line.strip() and not line.startswith("pybullet build time")]
     assert lines == ["error: task.reward_unit='degrees': use one of rad, turn, rad_per_s"], res.stderr[-2000:]
-    assert not list(tmp_path.rglob("trials.parquet")) and not list(tmp_path.rglob("checkpoint.pkl"))
+    assert not list(tmp_path.rglob("trials.parquet")) and not list(tmp_path.rglob("checkpoint.npz"))
