@@ -135,13 +135,39 @@ def summary(table: pd.DataFrame) -> str:
     return "\n".join(lines + verdict) + "\n"
 
 
+def learning_comparison(full: Path, default: Path) -> pd.DataFrame:
+    """The short learning runs: per hand and CPG, each model's final rewards over the seeds, and whether
+    each model's mean lies inside the other's range (docs/physics.md's rule)."""
+    import json
+    rows = []
+    for model, folder in (("full", full), ("default", default)):
+        for result in sorted(folder.glob("*/result.json")):
+            r = json.loads(result.read_text())
+            rows.append({"model": model, "hand": r["hand"], "cpg": r["cpg"], "seed": r["seed"],
+                         "final_reward": r["final_reward"], "wall_time_s": r["wall_time_s"]})
+    runs = pd.DataFrame(rows)
+    out = []
+    for (hand, cpg), g in runs.groupby(["hand", "cpg"], sort=False):
+        f, d = g[g.model == "full"].final_reward, g[g.model == "default"].final_reward
+        out.append({"hand": hand, "cpg": cpg, "full": " ".join(f"{v:.1f}" for v in f),
+                    "default": " ".join(f"{v:.1f}" for v in d), "full_mean": f.mean(), "default_mean": d.mean(),
+                    "within": bool(f.min() <= d.mean() <= f.max() and d.min() <= f.mean() <= d.max()),
+                    "seeds": f"{len(f)}/{len(d)}"})
+    return pd.DataFrame(out)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
+    ap.add_argument("--learning", nargs=2, type=Path, metavar=("FULL", "DEFAULT"),
+                    help="compare the short learning runs' sweep folders instead of running trials")
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--hands", nargs="+", default=["icub", "dlr"])
     ap.add_argument("--objects", nargs="+", default=list(OBJECTS))
     ap.add_argument("--out", type=Path, default=Path("outputs/physics_study"))
     args = ap.parse_args()
+    if args.learning:
+        print(learning_comparison(*args.learning).round(2).to_string(index=False))
+        return
     trials = run(args.hands, args.objects, args.trials)
     args.out.mkdir(parents=True, exist_ok=True)
     name = "_".join(args.hands)

@@ -2,9 +2,10 @@
 criteria from the finger probe (random index rhythms, the thumb parked, no learner).
 
     python scripts/calibrate.py [--hands icub dlr] [--samples 150] [--out outputs/calibration]
+    python scripts/calibrate.py --hands icub --frictions 0.01 0.03        # a part (another process, say)
     python scripts/calibrate.py --report analysis/reference/calibration     # criteria from saved trials
 
-Writes trials_<hands>.csv (one row per trial: friction, hand, object, rhythm, |rotation|, coast share,
+Writes trials_<hands>[_<frictions>].csv, a cell at a time (one row per trial: friction, hand, object, rhythm, |rotation|, coast share,
 contact shares) and prints the criteria per friction value and the choice they make. Same seed, same
 numbers.
 """
@@ -33,14 +34,17 @@ CALIBRATION_CELL = ("icub", "sphere_small")
 PAPER_SCALE = math.sqrt(3.98 * 5.68)  # geometric middle of the paper's end-of-learning rewards on that cell
 
 
-def run(hands, samples: int, seed: int) -> pd.DataFrame:
+def run(hands, frictions, samples: int, seed: int, out: Path) -> pd.DataFrame:
+    """Every cell at every friction; each cell's trials appended to `out` as it finishes, so that a
+    stopped calibration keeps what it did (a cell's numbers do not depend on the others')."""
     frames = []
-    for friction in FRICTIONS:
+    for friction in frictions:
         for hand in hands:
             for obj in OBJECTS:
                 df = finger_probe.probe(hand, obj, samples, top=0, added=0, seed=seed,
                                         overrides=[f"object.hinge_friction={friction}"], conditions=("index",))
                 frames.append(df.assign(friction=friction))
+                frames[-1].to_csv(out, mode="a", header=not out.exists(), index=False, float_format="%.6g")
                 print(f"friction {friction:g} {hand} {obj}: best {df.rotation.max():.2f} rad", file=sys.stderr)
     return pd.concat(frames, ignore_index=True)
 
@@ -96,6 +100,7 @@ def report(trials: pd.DataFrame) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--hands", nargs="+", default=["icub", "dlr"])
+    ap.add_argument("--frictions", nargs="+", type=float, default=list(FRICTIONS))
     ap.add_argument("--samples", type=int, default=150)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=ROOT / "outputs" / "calibration")
@@ -104,9 +109,11 @@ def main(argv=None) -> int:
     if a.report:
         trials = pd.concat([pd.read_csv(f) for f in sorted(a.report.glob("trials_*.csv"))], ignore_index=True)
     else:
-        trials = run(a.hands, a.samples, a.seed)
         a.out.mkdir(parents=True, exist_ok=True)
-        trials.to_csv(a.out / f"trials_{'_'.join(a.hands)}.csv", index=False, float_format="%.6g")
+        name = "_".join(a.hands) + ("" if a.frictions == list(FRICTIONS) else "_" + "_".join(f"{f:g}" for f in a.frictions))
+        out = a.out / f"trials_{name}.csv"
+        out.unlink(missing_ok=True)
+        trials = run(a.hands, a.frictions, a.samples, a.seed, out)
     print(report(trials))
     return 0
 
