@@ -12,6 +12,7 @@ from omegaconf import DictConfig
 from cpg_lab.app.experiment import run_experiment
 from cpg_lab.app.lock import RunLocked
 from cpg_lab.app.stops import RunStopped
+from cpg_lab.config.compose import check_command_keys
 from cpg_lab.config.errors import ConfigError, PhysicsDiverged
 from cpg_lab.config.schema import register_configs
 
@@ -50,4 +51,9 @@ def main(cfg: DictConfig) -> float:
 
 if __name__ == "__main__":
     sys.argv = flags_first(sys.argv)
+    try:
+        check_command_keys(sys.argv[1:])  # a misspelt key: one line before Hydra starts
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
     main()

@@ -8,6 +8,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
+from conftest import compose_config
 from cpg_lab.cpg import CPGNetwork
 from cpg_lab.learners import Learner, build_learner, input_code
 from cpg_lab.learners.actor_critic import ActorCritic, noise_amplitude_at
@@ -18,8 +19,14 @@ SLOTS = ["FE_I", "AA_I", "FE_T", "ROT_T"]
 TRIALS = 5000
 
 
+@functools.lru_cache(maxsize=None)
+def _composed_learner():
+    return compose_config().learner
+
+
 def learner_cfg(**overrides):
-    cfg = OmegaConf.load(CONF / "learner" / "actor_critic.yaml")
+    """conf/learner/actor_critic.yaml as Hydra composes it (on its schema), with overrides set."""
+    cfg = _composed_learner().copy()
     for key, value in overrides.items():
         OmegaConf.update(cfg, key, value)
     return cfg

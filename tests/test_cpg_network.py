@@ -216,7 +216,7 @@ def test_a_coupling_to_a_missing_oscillator_is_refused():
 
 
 @pytest.mark.parametrize("override,key", [
-    ("+cpg.experts.C.oscillators.N1.drive=[FE_I]", r"cpg\.experts\.C\.oscillators\.N1: unknown key"),
+    ("+cpg.experts.C.oscillators.N1.drive=[FE_I]", r"cpg\.experts\.C\.oscillators\.N1\.drive: no such key \(allowed here: drives, R, C\)"),
     ("cpg.shared_frequency=X", r"cpg\.shared_frequency"),
     ("cpg.initial_phase=random", r"cpg\.initial_phase"),
     ("cpg.constants.a=0", r"cpg\.constants\.a"),

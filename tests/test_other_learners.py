@@ -1,5 +1,6 @@
 """CMA-ES and random search on the ask/tell protocol: the synthetic task, determinism, exact
 checkpoints (mid-population too), errors, and real runs through the app."""
+import functools
 import math
 import pickle
 from pathlib import Path
@@ -19,8 +20,14 @@ TRIALS = 2000
 X2 = input_code(0.028, "cube", max_size=0.036)
 
 
+@functools.lru_cache(maxsize=None)
+def _composed_learner(name):
+    return compose_config([f"learner={name}"]).learner
+
+
 def learner_cfg(name, **overrides):
-    cfg = OmegaConf.load(CONF / "learner" / f"{name}.yaml")
+    """conf/learner/<name>.yaml as Hydra composes it (on its schema), with overrides set."""
+    cfg = _composed_learner(name).copy()
     for key, value in overrides.items():
         OmegaConf.update(cfg, key, value)
     return cfg

@@ -15,6 +15,7 @@ from cpg_lab.app.lock import RunLock
 from cpg_lab.app.outputs import RunFolder
 from cpg_lab.app.stops import RunStopped, StopSignals, signal_name
 from cpg_lab.config.errors import ConfigError, PhysicsDiverged
+from cpg_lab.config.schema import check_keys, typed_learner
 from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.base import build_learner
 from cpg_lab.learners.input_code import input_code
@@ -40,6 +41,8 @@ def identity(cfg: DictConfig) -> str:
 
 
 def validate_run(cfg: DictConfig) -> None:
+    """One line naming the key for a config that cannot run: a key no schema has, a value out of range."""
+    check_keys(cfg)
     if cfg.trials < 1:
         raise ConfigError(f"trials={cfg.trials}: must be ≥ 1")
     if cfg.checkpoint_every < 1:
@@ -53,6 +56,15 @@ def validate_run(cfg: DictConfig) -> None:
     for t in cfg.rollout_trials:
         if not -cfg.trials <= t < cfg.trials:
             raise ConfigError(f"rollout_trials has {t}: outside the {cfg.trials} trials (−1 is the last)")
+
+
+def prepare_config(cfg: DictConfig) -> DictConfig:
+    """The composed config validated (validate_run), its learner node completed with its schema's
+    defaults (cpg_lab/config/schema.py): the run's identity then holds every value it uses."""
+    validate_run(cfg)
+    cfg = cfg.copy()
+    cfg.learner = typed_learner(cfg.learner)
+    return cfg
 
 
 class Experiment:
@@ -166,6 +178,7 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
     The folder is owned (run.lock) from before the finished check to every exit; SIGTERM and SIGINT
     end the run after its current trial with a checkpoint (RunStopped); docs/app.md says what each
     stop leaves behind."""
+    cfg = prepare_config(cfg)
     folder = RunFolder(run_dir)
     folder.check_writable()
     lock = RunLock(folder.path)

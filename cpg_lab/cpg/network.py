@@ -1,6 +1,6 @@
 """A CPG declared as data (conf/cpg/*.yaml): experts of coupled oscillators, optionally gated.
 
-One schema serves every CPG (see docs/cpg_and_learner.md):
+One schema serves every CPG (CpgConfig in cpg_lab/config/schema.py, docs/cpg_and_learner.md):
 
     name: C
     selector: false            # true: a selector gates the experts' outs (Eqs 4-5)
@@ -27,35 +27,16 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from omegaconf import OmegaConf
+
+from cpg_lab.config.schema import typed_cpg
 from cpg_lab.cpg import oscillator as osc
 
-_TOP_KEYS = {"name", "selector", "shared_frequency", "initial_phase", "constants", "ranges",
-             "experts"}
-_EXPERT_KEYS = {"nu", "oscillators", "couplings"}
-_OSC_KEYS = {"drives", "R", "C"}
-_COUPLING_KEYS = {"between", "phi", "w"}
 _RANGE_KINDS = ("nu", "R", "C", "phi")
-
-
-def _plain(cfg: Any) -> Any:
-    """DictConfig/ListConfig → plain containers (interpolations resolved); plain input as is."""
-    try:
-        from omegaconf import OmegaConf
-        if OmegaConf.is_config(cfg):
-            return OmegaConf.to_container(cfg, resolve=True)
-    except ImportError:  # pragma: no cover - omegaconf is a dependency
-        pass
-    return cfg
 
 
 def _fail(key: str, message: str) -> None:
     raise ValueError(f"{key}: {message}")
-
-
-def _check_keys(spec: Mapping, allowed: set, key: str) -> None:
-    unknown = sorted(set(spec) - allowed)
-    if unknown:
-        _fail(key, f"unknown key(s) {unknown}; allowed: {sorted(allowed)}")
 
 
 def _range(value: Any, key: str) -> tuple[float, float]:
@@ -107,35 +88,28 @@ class CPGNetwork:
     def from_config(cls, cpg_cfg: Any, dof_slots: Sequence[str]) -> "CPGNetwork":
         """Build and validate a CPG from its config node (`cfg.cpg`) for a hand's DOF slots.
 
-        Raises ValueError naming the offending key for: a slot the hand lacks, a range with
-        min >= max, a coupling to a missing oscillator, an unknown key, an unknown shared expert.
+        Raises ValueError naming the offending key for: a key CpgConfig lacks, a wrong type, a
+        slot the hand lacks, a range with min >= max, a coupling to a missing oscillator, an
+        unknown shared expert. Omitted keys take CpgConfig's defaults.
         """
-        cfg = _plain(cpg_cfg)
-        if not isinstance(cfg, Mapping):
-            _fail("cpg", f"expected a mapping, got {type(cfg).__name__}")
-        _check_keys(cfg, _TOP_KEYS, "cpg")
+        if not (isinstance(cpg_cfg, Mapping) or OmegaConf.is_config(cpg_cfg)):
+            _fail("cpg", f"expected a mapping, got {type(cpg_cfg).__name__}")
+        cfg = OmegaConf.to_container(typed_cpg(cpg_cfg), resolve=True)
         net = cls()
-        net.name = str(cfg.get("name", "cpg"))
+        net.name = str(cfg["name"])
         net.slots = tuple(str(s) for s in dof_slots)
-        net.selector = bool(cfg.get("selector", False))
-        net.initial_phase = str(cfg.get("initial_phase", "zero"))
+        net.selector = bool(cfg["selector"])
+        net.initial_phase = str(cfg["initial_phase"])
         if net.initial_phase not in osc.INITIAL_PHASES:
             _fail("cpg.initial_phase", f"must be one of {list(osc.INITIAL_PHASES)}, "
                                        f"got {net.initial_phase!r}")
-        constants = cfg.get("constants") or {}
-        _check_keys(constants, {"a", "b", "w"}, "cpg.constants")
-        net.a = float(constants.get("a", 20.0))
-        net.b = float(constants.get("b", 20.0))
-        w_default = float(constants.get("w", 1.0))
+        constants = cfg["constants"]
+        net.a, net.b = float(constants["a"]), float(constants["b"])
+        w_default = float(constants["w"])
         for k, v in (("a", net.a), ("b", net.b)):
             if not v > 0:
                 _fail(f"cpg.constants.{k}", f"must be > 0, got {v}")
-        ranges_cfg = cfg.get("ranges") or {}
-        _check_keys(ranges_cfg, set(_RANGE_KINDS), "cpg.ranges")
-        missing = [k for k in _RANGE_KINDS if k not in ranges_cfg]
-        if missing:
-            _fail("cpg.ranges", f"missing range(s) {missing}")
-        ranges = {k: _range(ranges_cfg[k], f"cpg.ranges.{k}") for k in _RANGE_KINDS}
+        ranges = {k: _range(cfg["ranges"][k], f"cpg.ranges.{k}") for k in _RANGE_KINDS}
 
         experts = cfg.get("experts") or {}
         if not isinstance(experts, Mapping) or not experts:
@@ -171,9 +145,8 @@ class CPGNetwork:
         shared_nu: _Source | None = None
         for e in order:
             key = f"cpg.experts.{e}"
-            spec = experts[e] or {}
-            _check_keys(spec, _EXPERT_KEYS, key)
-            oscs = spec.get("oscillators") or {}
+            spec = experts[e]
+            oscs = spec["oscillators"]
             if not oscs:
                 _fail(f"{key}.oscillators", "needs at least one oscillator")
             if shared_nu is None or e == shared:
@@ -184,20 +157,13 @@ class CPGNetwork:
                 nu = shared_nu  # this expert's own ν is not a learned output (docs)
             R_src, C_src = {}, {}
             for o, ospec in oscs.items():
-                okey = f"{key}.oscillators.{o}"
-                ospec = ospec or {}
-                _check_keys(ospec, _OSC_KEYS, okey)
-                R_src[o] = source(ospec.get("R"), "R", f"{e}.R{_suffix(o)}", f"{okey}.R")
+                R_src[o] = source(ospec["R"], "R", f"{e}.R{_suffix(o)}", f"{key}.oscillators.{o}.R")
             for o, ospec in oscs.items():
-                C_src[o] = source((ospec or {}).get("C"), "C", f"{e}.C{_suffix(o)}",
-                                  f"{key}.oscillators.{o}.C")
+                C_src[o] = source(ospec["C"], "C", f"{e}.C{_suffix(o)}", f"{key}.oscillators.{o}.C")
             couplings = []
-            for n, cspec in enumerate(spec.get("couplings") or []):
+            for n, cspec in enumerate(spec["couplings"]):
                 ckey = f"{key}.couplings[{n}]"
-                if not isinstance(cspec, Mapping):
-                    _fail(ckey, f"expected {{between: [Ni, Nj]}}, got {cspec!r}")
-                _check_keys(cspec, _COUPLING_KEYS, ckey)
-                pair = cspec.get("between")
+                pair = cspec["between"]
                 if not (isinstance(pair, (list, tuple)) and len(pair) == 2):
                     _fail(f"{ckey}.between", f"expected two oscillator names, got {pair!r}")
                 for o in pair:
@@ -208,7 +174,7 @@ class CPGNetwork:
                     _fail(f"{ckey}.between", f"an oscillator cannot be coupled to itself ({pair[0]})")
                 phi = source(cspec.get("phi"), "phi",
                              f"{e}.phi{_suffix(pair[0])}{_suffix(pair[1])}", f"{ckey}.phi")
-                w = float(cspec.get("w", w_default))
+                w = w_default if cspec["w"] is None else float(cspec["w"])
                 couplings.append((pair[0], pair[1], phi, w))
             built[e] = dict(oscs=oscs, nu=nu, R=R_src, C=C_src, couplings=couplings)
 
@@ -228,9 +194,7 @@ class CPGNetwork:
             driven_by: dict[str, str] = {}
             for o, ospec in b["oscs"].items():
                 dkey = f"cpg.experts.{e}.oscillators.{o}.drives"
-                drives = (ospec or {}).get("drives")
-                if isinstance(drives, str):
-                    drives = [drives]
+                drives = ospec["drives"]
                 if not drives:
                     _fail(dkey, "list the DOF slot(s) this oscillator drives, e.g. [FE_I]")
                 row = np.zeros(len(net.slots))

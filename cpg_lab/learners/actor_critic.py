@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from cpg_lab.config.schema import ActorCriticConfig, typed_learner
 from cpg_lab.learners.base import checked_reward
 
 _DISTRIBUTIONS = ("uniform", "normal", "zeros")
@@ -68,20 +69,14 @@ def initial_weights(rng: np.random.Generator, shape: tuple[int, ...], distributi
 
 
 # ---------------------------------------------------------------------- config validation
-def _get(cfg: Any, path: str, default: Any = None) -> Any:
-    node = cfg
-    for part in path.split("."):
-        if node is None or not hasattr(node, "get"):
-            return default
-        node = node.get(part)
-    return default if node is None else node
-
-
 def _positive(value: Any, key: str) -> float:
     value = float(value)
     if not (math.isfinite(value) and value > 0):
         raise ValueError(f"learner.{key} must be > 0, got {value}; set a positive value")
     return value
+
+
+_DEFAULTS = ActorCriticConfig()
 
 
 class ActorCritic:
@@ -90,11 +85,15 @@ class ActorCritic:
     name = "actor_critic"
 
     def __init__(self, n_outputs: int, n_inputs: int, trials: int, seed: int, *,
-                 eta_actor: float = 0.1, eta_critic: float = 0.1,
-                 noise_start: float = 0.5, noise_end: float = 0.05, anneal_fraction: float = 0.6,
-                 actor_init: tuple[str, float] = ("uniform", 0.1),
-                 critic_init: tuple[str, float] = ("zeros", 0.0),
-                 bias: bool = False) -> None:
+                 eta_actor: float = _DEFAULTS.eta_actor, eta_critic: float = _DEFAULTS.eta_critic,
+                 noise_start: float = _DEFAULTS.noise.start, noise_end: float = _DEFAULTS.noise.end,
+                 anneal_fraction: float = _DEFAULTS.noise.anneal_fraction,
+                 actor_init: tuple[str, float] = (_DEFAULTS.init.actor.distribution,
+                                                  _DEFAULTS.init.actor.scale),
+                 critic_init: tuple[str, float] = (_DEFAULTS.init.critic.distribution,
+                                                   _DEFAULTS.init.critic.scale),
+                 bias: bool = _DEFAULTS.bias) -> None:
+        """Keyword defaults: ActorCriticConfig (cpg_lab/config/schema.py), the one place they are set."""
         if n_outputs <= 0 or n_inputs <= 0:
             raise ValueError(f"n_outputs and n_inputs must be > 0, got {n_outputs}, {n_inputs}")
         self.eta_actor = _positive(eta_actor, "eta_actor")
@@ -125,20 +124,15 @@ class ActorCritic:
     @classmethod
     def from_config(cls, cfg: Any, n_outputs: int, n_inputs: int, trials: int,
                     seed: int) -> "ActorCritic":
-        """Build from conf/learner/actor_critic.yaml; the run seed is offset by `seed_offset`."""
-        return cls(
-            n_outputs, n_inputs, trials, int(seed) + int(_get(cfg, "seed_offset", 0)),
-            eta_actor=float(_get(cfg, "eta_actor", 0.1)),
-            eta_critic=float(_get(cfg, "eta_critic", 0.1)),
-            noise_start=float(_get(cfg, "noise.start", 0.5)),
-            noise_end=float(_get(cfg, "noise.end", 0.05)),
-            anneal_fraction=float(_get(cfg, "noise.anneal_fraction", 0.6)),
-            actor_init=(str(_get(cfg, "init.actor.distribution", "uniform")),
-                        float(_get(cfg, "init.actor.scale", 0.1))),
-            critic_init=(str(_get(cfg, "init.critic.distribution", "zeros")),
-                         float(_get(cfg, "init.critic.scale", 0.0))),
-            bias=bool(_get(cfg, "bias", False)),
-        )
+        """Build from a learner node (ActorCriticConfig); the run seed is offset by `seed_offset`."""
+        c = typed_learner(cfg)
+        return cls(n_outputs, n_inputs, trials, int(seed) + c.seed_offset,
+                   eta_actor=c.eta_actor, eta_critic=c.eta_critic,
+                   noise_start=c.noise.start, noise_end=c.noise.end,
+                   anneal_fraction=c.noise.anneal_fraction,
+                   actor_init=(c.init.actor.distribution, c.init.actor.scale),
+                   critic_init=(c.init.critic.distribution, c.init.critic.scale),
+                   bias=c.bias)
 
     # ------------------------------------------------------------------ ask / tell
     def _input(self, x: Any) -> np.ndarray:

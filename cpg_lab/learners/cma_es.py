@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from cpg_lab.config.schema import CmaEsConfig, typed_learner
 from cpg_lab.learners.base import checked_reward
 
 # Options this learner sets itself; `learner.options` may not override them.
@@ -55,13 +56,6 @@ class _Optimiser:
         return np.asarray(es.gp.pheno(es.mean, into_bounds=es.boundary_handler.repair), dtype=float)
 
 
-def _get(cfg: Any, key: str, default: Any = None) -> Any:
-    if cfg is None or not hasattr(cfg, "get"):
-        return default
-    value = cfg.get(key)
-    return default if value is None else value
-
-
 def _plain(value: Any) -> Any:
     try:
         from omegaconf import DictConfig, ListConfig, OmegaConf
@@ -72,14 +66,18 @@ def _plain(value: Any) -> Any:
     return value
 
 
+_DEFAULTS = CmaEsConfig()
+
+
 class CMAES:
     """ask/tell CMA-ES over n_outputs values in [0, 1], one optimiser per input code (module doc)."""
 
     name = "cma_es"
 
     def __init__(self, n_outputs: int, n_inputs: int, trials: int, seed: int, *,
-                 x0: float | list[float] = 0.5, sigma0: float = 0.25, popsize: int | None = None,
-                 options: dict[str, Any] | None = None) -> None:
+                 x0: float | list[float] = _DEFAULTS.x0, sigma0: float = _DEFAULTS.sigma0,
+                 popsize: int | None = _DEFAULTS.popsize, options: dict[str, Any] | None = None) -> None:
+        """Keyword defaults: CmaEsConfig (cpg_lab/config/schema.py), the one place they are set."""
         import cma  # the optional `learners` extra
 
         if n_outputs <= 0 or n_inputs <= 0:
@@ -135,10 +133,10 @@ class CMAES:
     @classmethod
     def from_config(cls, cfg: Any, n_outputs: int, n_inputs: int, trials: int,
                     seed: int) -> "CMAES":
-        """Build from conf/learner/cma_es.yaml; the run seed is offset by `seed_offset`."""
-        return cls(n_outputs, n_inputs, trials, int(seed) + int(_get(cfg, "seed_offset", 0)),
-                   x0=_get(cfg, "x0", 0.5), sigma0=_get(cfg, "sigma0", 0.25),
-                   popsize=_get(cfg, "popsize", None), options=_get(cfg, "options", None))
+        """Build from a learner node (CmaEsConfig); the run seed is offset by `seed_offset`."""
+        c = typed_learner(cfg)
+        return cls(n_outputs, n_inputs, trials, int(seed) + c.seed_offset,
+                   x0=c.x0, sigma0=c.sigma0, popsize=c.popsize, options=c.options)
 
     # ------------------------------------------------------------------ optimisers
     def _new_es(self, k: int) -> Any:

@@ -11,14 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from cpg_lab.config.schema import typed_learner
 from cpg_lab.learners.base import checked_reward
-
-
-def _get(cfg: Any, key: str, default: Any = None) -> Any:
-    if cfg is None or not hasattr(cfg, "get"):
-        return default
-    value = cfg.get(key)
-    return default if value is None else value
 
 
 class RandomSearch:
@@ -40,8 +34,8 @@ class RandomSearch:
     @classmethod
     def from_config(cls, cfg: Any, n_outputs: int, n_inputs: int, trials: int,
                     seed: int) -> "RandomSearch":
-        """Build from conf/learner/random_search.yaml; the run seed is offset by `seed_offset`."""
-        return cls(n_outputs, n_inputs, trials, int(seed) + int(_get(cfg, "seed_offset", 0)))
+        """Build from a learner node (RandomSearchConfig); the run seed is offset by `seed_offset`."""
+        return cls(n_outputs, n_inputs, trials, int(seed) + typed_learner(cfg).seed_offset)
 
     def _input(self, x: Any) -> np.ndarray:
         x = np.asarray(x, dtype=float)
