@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cpg_lab.records import CONTROL_DT
+
 from .loading import SLOTS, Runs
 
 
@@ -20,8 +22,6 @@ def _simulation_class():
         from cpg_lab.sim.simulation import Simulation  # noqa: WPS433 (optional dependency)
     except Exception as e:  # ImportError, or any error raised while importing the physics
         return None, f"cannot import cpg_lab.sim.simulation ({type(e).__name__}: {e})"
-    if not hasattr(Simulation, "render_pose"):
-        return None, "cpg_lab.sim.simulation.Simulation has no render_pose"
     return Simulation, None
 
 
@@ -67,17 +67,16 @@ def animate_rollout(runs: Runs, run: str, out_path, trial: int | None = None, st
     if ro is None:
         return skip(f"run {run} has no rollout")
     try:
-        from cpg_lab.config.schema import with_defaults
-        sim = Simulation(with_defaults(runs.config(run)))
-        frames = [sim.render_pose(q, a, width, height) for q, a in rollout_frames(ro, stride)]
-        close = getattr(sim, "close", None)
-        if callable(close):
-            close()
+        sim = Simulation(runs.config(run))
+        try:
+            frames = [sim.render_pose(q, a, width, height) for q, a in rollout_frames(ro, stride)]
+        finally:
+            sim.close()
     except Exception as e:
         return skip(f"rendering failed ({type(e).__name__}: {e})")
     if not frames:
         return skip(f"run {run}: empty rollout")
     if fps is None:
-        dt = float(np.median(np.diff(ro["t"]))) if "t" in ro.columns and len(ro) > 1 else 0.01
-        fps = 1.0 / (max(int(stride), 1) * (dt if dt > 0 else 0.01))
+        dt = float(np.median(np.diff(ro["t"]))) if "t" in ro.columns and len(ro) > 1 else CONTROL_DT
+        fps = 1.0 / (max(int(stride), 1) * (dt if dt > 0 else CONTROL_DT))
     return write_gif(frames, out_path, fps)

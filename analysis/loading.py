@@ -1,15 +1,15 @@
 """Read any set of run folders into tidy pandas frames.
 
-A run folder is any folder holding ``.hydra/config.yaml`` (docs/architecture.md, "Outputs").
-PATHs may be single runs, Hydra sweep folders (numbered job folders), or any tree of them.
+A run folder is any folder holding ``.hydra/config.yaml`` (docs/architecture.md, "Outputs"); each is
+read through the output contract, cpg_lab/records.py (its config on today's schema, its trials,
+result.json, rollouts). PATHs may be single runs, Hydra sweep folders (numbered job folders), or any
+tree of them.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable
@@ -17,34 +17,29 @@ from typing import Iterable
 import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
-from omegaconf import DictConfig, ListConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
-from cpg_lab.app.outputs import FIRST_HYDRA, HYDRA, IDENTITY, RESULT, ROLLOUTS, TRIALS
+from cpg_lab import records
+from cpg_lab.app.outputs import FIRST_HYDRA, HYDRA, IDENTITY, ROLLOUTS
+from cpg_lab.config.schema import CpgConfig, HandConfig, ObjectConfig, ThumbConfig
+from cpg_lab.records import DOF_SLOTS as SLOTS  # noqa: F401 - the analysis's name for them
+from cpg_lab.records import FINAL_FRACTION, ROWS_COLUMN, final_reward  # noqa: F401 - re-exported
 
-SLOTS = ("FE_I", "AA_I", "FE_T", "ROT_T")
 SIZES = ("small", "medium", "large")
 SHAPES = ("sphere", "cylinder", "cube")
 CPG_ORDER = ("S", "M", "C", "H")
 SIZE_M = {"small": 0.028, "medium": 0.032, "large": 0.036}   # radius or cube edge (paper §3)
 KEYS = ("hand", "object", "shape", "size", "cpg", "learner", "seed")
-FINAL_FRACTION = 0.05       # SPEC §2: final reward = mean over the last 5% of trials
-_ROLLOUT_RE = re.compile(r"trial_(\d+)\.parquet$")
-HAND_SCALE_DEFAULT = 1.0    # cpg_lab/config/schema.py HandConfig.scale
-OPPOSITION_DEFAULT = "active"   # cpg_lab/config/schema.py ThumbConfig.opposition
-HINGE_DAMPING_DEFAULT = 0.0      # cpg_lab/config/schema.py ObjectConfig.hinge_damping (N·m·s/rad)
-INITIAL_PHASE_DEFAULT = "zero"   # conf/cpg/*.yaml initial_phase (cpg_lab/cpg/network.py)
-FRICTION_DEFAULT = 1.0           # cpg_lab/config/schema.py ObjectConfig.friction
-# Besides hand × object × CPG, what the final-reward table and the reward curves keep apart (issue 7):
-# runs of another learner, hand size, thumb mode, hinge damping, initial phase or object friction
-# (modelling ablations, issue 6) are never averaged together. The one place to add a key (with its
-# default in SPLIT_DEFAULTS and its column in _read_run); ``split_groups`` orders the levels (the
-# default first), ``split_label`` names them.
+# Besides hand × object × CPG, what the final-reward table and the reward curves keep apart: runs of
+# another learner, hand size, thumb mode, hinge damping, initial phase or object friction (the
+# ablations of docs/reproduction.md) are never averaged together. The one place to add a key (with
+# its default, the schema's, in SPLIT_DEFAULTS and its column in _read_run); ``split_groups`` orders
+# the levels (the default first), ``split_label`` names them.
 SPLIT_KEYS = ("learner", "hand_scale", "opposition", "hinge_damping", "initial_phase", "friction")
-SPLIT_DEFAULTS = {"hand_scale": HAND_SCALE_DEFAULT, "opposition": OPPOSITION_DEFAULT,
-                  "hinge_damping": HINGE_DAMPING_DEFAULT, "initial_phase": INITIAL_PHASE_DEFAULT,
-                  "friction": FRICTION_DEFAULT}
+SPLIT_DEFAULTS = {"hand_scale": HandConfig.scale, "opposition": ThumbConfig.opposition,
+                  "hinge_damping": ObjectConfig.hinge_damping, "initial_phase": CpgConfig.initial_phase,
+                  "friction": ObjectConfig.friction}
 LEARNER_ORDER = ("actor_critic", "cma_es", "random_search")
-ROWS_COLUMN = "trials_in_row"     # downsampled trials (analysis/downsample.py): trials per row
 CURRICULUM_OBJECT = "curriculum"   # the ``object`` key of a run trained across objects (+ ``held_out``)
 
 
@@ -52,14 +47,7 @@ class NoRunsError(RuntimeError):
     """No run folder (.hydra/config.yaml) under the given paths."""
 
 
-def _select(cfg, key, default=None):
-    try:
-        v = OmegaConf.select(cfg, key, default=default, throw_on_resolution_failure=False)
-    except Exception:  # pragma: no cover - malformed interpolations
-        return default
-    if isinstance(v, (DictConfig, ListConfig)):
-        return OmegaConf.to_container(v, resolve=False)
-    return v
+_select = records.setting   # (settings, "a.b", default): a run's config value
 
 
 def _as_float(v, default: float) -> float:
@@ -85,24 +73,18 @@ def size_label(size) -> str:
 
 
 def object_dimension_m(obj_cfg: dict | None, size=None) -> float:
-    """Radius (sphere, cylinder) or edge (cube) in metres, from the object's config."""
-    obj_cfg = obj_cfg or {}
-    for key in ("radius", "edge", "size_m", "dimension", "half_extent"):
-        v = obj_cfg.get(key)
-        if isinstance(v, (int, float)):
-            return float(v) * (2 if key == "half_extent" else 1)
-    v = obj_cfg.get("size", size)
+    """Radius (sphere, cylinder) or edge (cube) in metres: the object's ``size`` (ObjectConfig)."""
+    v = (obj_cfg or {}).get("size", size)
     if isinstance(v, (int, float)):
         return float(v)
     return SIZE_M.get(str(v), float("nan"))
 
 
 def cpg_key(name) -> str:
-    """Normalise a CPG name ('H', 'CPG-H', 'cpg_h', 'hierarchical') to S/M/C/H where possible."""
+    """A CPG's name as conf/cpg names it ('H', also 'CPG-H', 'cpg_h') as S/M/C/H where it is one."""
     s = str(name).strip()
-    u = re.sub(r"^(cpg)[-_ ]?", "", s, flags=re.I).upper()
-    aliases = {"SIMPLE": "S", "MEDIUM": "M", "COMPLEX": "C", "HIERARCHICAL": "H"}
-    return aliases.get(u, u if u in CPG_ORDER else s)
+    u = s.upper().removeprefix("CPG").lstrip("-_ ")
+    return u if u in CPG_ORDER else s
 
 
 def cpg_sort_key(name) -> tuple:
@@ -152,15 +134,8 @@ def parse_overrides(items) -> dict[str, str]:
 
 
 def rollout_files(run_dir: Path) -> list[tuple[int, Path]]:
-    d = Path(run_dir) / ROLLOUTS
-    if not d.is_dir():
-        return []
-    out = []
-    for f in d.iterdir():
-        m = _ROLLOUT_RE.search(f.name)
-        if m:
-            out.append((int(m.group(1)), f))
-    return sorted(out)
+    """(trial, file) of a run's rollouts on its one object (records.rollouts_of), in trial order."""
+    return [(r.trial, r.path) for r in records.rollouts_of(run_dir) if r.object is None]
 
 
 def _level_key(key: str, v):
@@ -220,24 +195,6 @@ def split_label(levels: dict, keys=SPLIT_KEYS) -> str:
     return ", ".join(out)
 
 
-def final_reward(rewards: np.ndarray, fraction: float = FINAL_FRACTION, trials_in_row=None) -> float:
-    """Mean reward over the last ``fraction`` of the trials (at least one trial).
-
-    ``trials_in_row``: for downsampled trials (analysis/downsample.py), how many trials each row's
-    mean stands for; the last rows are weighted by it, the oldest of them cut to make up exactly
-    ``ceil(fraction × trials)`` trials."""
-    n = len(rewards)
-    if n == 0:
-        return float("nan")
-    if trials_in_row is None:
-        k = max(1, math.ceil(fraction * n))
-        return float(np.mean(rewards[-k:]))
-    w = np.asarray(trials_in_row, dtype=float)[::-1]
-    k = max(1.0, math.ceil(fraction * w.sum()))
-    taken = np.clip(k - (np.cumsum(w) - w), 0.0, w)   # trials taken from each row, newest first
-    return float(np.dot(np.asarray(rewards, dtype=float)[::-1], taken) / taken.sum())
-
-
 def trials_per_row(trials: pd.DataFrame) -> np.ndarray | None:
     """``trials_in_row`` of downsampled trials (analysis/downsample.py), None for a run's own."""
     return trials[ROWS_COLUMN].to_numpy() if ROWS_COLUMN in trials.columns else None
@@ -281,8 +238,8 @@ class Runs:
         return self.runs.set_index("run").loc[run]
 
     def config(self, run: str) -> DictConfig:
-        """The run's composed config (.hydra/config.yaml), unresolved."""
-        return OmegaConf.load(Path(self.run_info(run)["path"]) / HYDRA / "config.yaml")
+        """The run's composed config (.hydra/config.yaml) on today's schema (records.read_config)."""
+        return records.read_config(Path(self.run_info(run)["path"]))
 
     def rollout_trials(self, run: str) -> list[int]:
         return [t for t, _ in rollout_files(Path(self.run_info(run)["path"]))]
@@ -335,24 +292,10 @@ class Runs:
 
 
 def _read_run(d: Path):
-    """-> (info dict, trials frame) or raises ValueError with a one-line reason."""
-    cfg_path = d / HYDRA / "config.yaml"
-    try:
-        cfg = OmegaConf.load(cfg_path)
-    except Exception as e:
-        raise ValueError(f"{HYDRA}/config.yaml unreadable ({type(e).__name__})") from e
-    tp = d / TRIALS
-    if not tp.is_file():
-        raise ValueError(f"{TRIALS} missing")
-    try:
-        trials = pq.read_table(tp).to_pandas()
-    except Exception as e:
-        raise ValueError(f"{TRIALS} corrupt ({type(e).__name__}: {str(e)[:80]})") from e
-    if "reward" not in trials.columns:
-        raise ValueError(f"{TRIALS} has no 'reward' column")
-    if "trial" not in trials.columns:
-        trials.insert(0, "trial", np.arange(len(trials)))
-    trials = trials.sort_values("trial", kind="stable").reset_index(drop=True)
+    """-> (info dict, trials frame, config) through records.read_run, or raises ValueError with a
+    one-line reason."""
+    record = records.read_run(d)
+    cfg, trials, result = record.settings, record.trials, record.result
 
     obj = _select(cfg, "object", {}) or {}
     obj = obj if isinstance(obj, dict) else {}
@@ -379,13 +322,12 @@ def _read_run(d: Path):
         "learner": str(_select(cfg, "learner.name", "unknown")),
         "seed": _select(cfg, "seed", None),
         "thumb_opposition": _select(cfg, "hand.thumb.opposition", None),
-        # the factorial's factors, from the config (overridden or not); the schema's defaults
-        # (cpg_lab/config/schema.py: scale 1.0, opposition "active") where a config lacks them
-        "hand_scale": _as_float(_select(cfg, "hand.scale", None), HAND_SCALE_DEFAULT),
-        "opposition": str(_select(cfg, "hand.thumb.opposition", None) or OPPOSITION_DEFAULT),
-        "hinge_damping": _as_float(_select(cfg, "object.hinge_damping", None), HINGE_DAMPING_DEFAULT),
-        "initial_phase": str(_select(cfg, "cpg.initial_phase", None) or INITIAL_PHASE_DEFAULT),
-        "friction": _as_float(_select(cfg, "object.friction", None), FRICTION_DEFAULT),
+        # the factorial's factors, from the config (its schema's defaults where a run lacks them)
+        "hand_scale": _as_float(_select(cfg, "hand.scale", None), SPLIT_DEFAULTS["hand_scale"]),
+        "opposition": str(_select(cfg, "hand.thumb.opposition", None) or SPLIT_DEFAULTS["opposition"]),
+        "hinge_damping": _as_float(_select(cfg, "object.hinge_damping", None), SPLIT_DEFAULTS["hinge_damping"]),
+        "initial_phase": str(_select(cfg, "cpg.initial_phase", None) or SPLIT_DEFAULTS["initial_phase"]),
+        "friction": _as_float(_select(cfg, "object.friction", None), SPLIT_DEFAULTS["friction"]),
         "trials_planned": _select(cfg, "trials", None),
         "curriculum": len(cur) > 1,
         "held_out": None if held_out is None else str(held_out),
@@ -399,20 +341,13 @@ def _read_run(d: Path):
         except Exception:
             overrides = {}
     info["overrides"] = overrides
-    res_path = d / RESULT
-    result = None
-    if res_path.is_file():
-        try:
-            result = json.loads(res_path.read_text())
-        except Exception:
-            result = None  # a broken mark is not a finished run
-    info["finished"] = isinstance(result, dict)
-    info["result"] = result if isinstance(result, dict) else {}
+    info["finished"] = record.finished
+    info["result"] = result or {}
     rows = trials_per_row(trials)
     info["n_trials"] = len(trials) if rows is None else int(rows.sum())
-    info["final_reward"] = final_reward(trials["reward"].to_numpy(dtype=float), trials_in_row=rows)
-    info["n_rollouts"] = len(rollout_files(d))
-    return info, trials, OmegaConf.to_container(cfg, resolve=False)
+    info["final_reward"] = record.final_reward()   # over the run's own final_fraction
+    info["n_rollouts"] = sum(r.object is None for r in record.rollouts)
+    return info, trials, cfg
 
 
 def _run_ids(dirs: list[Path]) -> list[str]:

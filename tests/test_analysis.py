@@ -462,6 +462,9 @@ def test_gif_with_a_stand_in_renderer(small, tmp_path, monkeypatch):
             img[0, :len(calls)] = 255            # every frame distinct (PIL merges equal ones)
             return img
 
+        def close(self):
+            pass
+
     mod = types.ModuleType("cpg_lab.sim.simulation")
     mod.Simulation = FakeSim
     monkeypatch.setitem(sys.modules, "cpg_lab.sim.simulation", mod)

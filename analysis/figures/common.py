@@ -15,6 +15,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from cpg_lab.records import CONTACT_STATES  # noqa: E402,F401 - the contact states' names, re-exported
+
 from ..loading import CPG_ORDER, SHAPES, SIZES, Runs, cpg_key, cpg_sort_key  # noqa: E402
 from ..paper_values import PAPER_FIGURES, paper_hand  # noqa: E402
 
@@ -22,7 +24,6 @@ CPG_COLOURS = {"S": "tab:green", "M": "tab:orange", "C": "tab:blue", "H": "tab:r
 GATE_COLOURS = {"C": "tab:blue", "M": "tab:orange", "S": "tab:green"}
 FINGER_COLOURS = {"index": "tab:blue", "thumb": "tab:red"}
 HAND_LABELS = {"icub": "iCub", "dlr": "DLR/HIT II"}
-CONTACT_STATES = ("none", "index", "thumb", "both")
 DETAIL_KINDS = ("contacts", "fingertips", "joints", "gates")     # the per-object figures
 DETAILS = ("all", "paper", "none")
 

@@ -13,9 +13,11 @@ import math
 import numpy as np
 import pandas as pd
 
+from cpg_lab.records import CONTACT_STATES, CONTROL_DT
+
 from .. import paper_values
 from ..loading import SLOTS, SPLIT_KEYS, Runs, cpg_key
-from .common import (CONTACT_STATES, FINGER_COLOURS, cpg_label, cpgs_of, hand_label, pick_runs, plt)
+from .common import (FINGER_COLOURS, cpg_label, cpgs_of, hand_label, pick_runs, plt)
 
 FINGERS = ("index", "thumb")
 
@@ -30,8 +32,8 @@ def _chosen_rollouts(runs: Runs, hand, obj, pick="median", trial=None):
 
 
 def _rollout_time(ro: pd.DataFrame) -> np.ndarray:
-    """A rollout's time column (s); from its steps at the control step of 0.01 s if it has none."""
-    return (ro["t"] if "t" in ro.columns else ro["step"] * 0.01).to_numpy()
+    """A rollout's time column (s); from its steps at the default control step if it has none."""
+    return (ro["t"] if "t" in ro.columns else ro["step"] * CONTROL_DT).to_numpy()
 
 
 def _title(hand, obj_row) -> str:
@@ -121,7 +123,7 @@ def finger_use_data(runs: Runs) -> pd.DataFrame:
             continue
         c = ro["contact"].to_numpy().astype(int).clip(0, 3)
         t = _rollout_time(ro).astype(float)
-        dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.01
+        dt = float(np.median(np.diff(t))) if len(t) > 1 else CONTROL_DT
         duration = len(c) * dt
         alt = finger_alternations(c)
         rows.append({**_row_of(info, ro),
@@ -403,7 +405,7 @@ def plot_out_vector(data: pd.DataFrame):
         for obj, g in d.groupby("object", sort=False):
             g = g.sort_values("sample")
             ax.plot(g["sample"], g["value"], "o-", ms=3, lw=1, label=obj.replace("_", " "))
-        ax.set_xlabel("sample (0.01 s steps)")
+        ax.set_xlabel(f"sample ({CONTROL_DT:g} s steps)")
         ax.grid(alpha=0.3)
         if len(d):
             ax.legend(fontsize=7)

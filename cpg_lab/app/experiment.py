@@ -1,6 +1,7 @@
 """One run: N trials of propose → integrate → simulate → learn, with outputs that resume exactly."""
 from __future__ import annotations
 
+import json
 import logging
 import math
 import os
@@ -11,15 +12,16 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from cpg_lab import records
 from cpg_lab.app.lock import RunLock
-from cpg_lab.app.outputs import RunFolder
+from cpg_lab.app.outputs import RunFolder, atomic_write_bytes
 from cpg_lab.app.stops import RunStopped, StopSignals, signal_name
 from cpg_lab.config.errors import ConfigError, PhysicsDiverged
 from cpg_lab.config.schema import check_keys, typed_learner
 from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.base import build_learner
 from cpg_lab.learners.input_code import input_code
-from cpg_lab.sim.hand import DOF_SLOTS
+from cpg_lab.records import DOF_SLOTS
 from cpg_lab.sim.objects import validate_object
 from cpg_lab.sim.simulation import Simulation
 
@@ -129,25 +131,29 @@ class Experiment:
         row["reward_eval"] = math.nan
         return row
 
-    def rollout(self, name: str) -> tuple[float, dict]:
-        """A noise-free evaluation on one object: the greedy proposal, every per-step record."""
+    def rollout(self, name: str) -> tuple[float, dict, np.ndarray]:
+        """A noise-free evaluation on one object: its reward, every per-step record (cpg_lab/records.py)
+        and the greedy proposal y that made it."""
         y = self.learner.greedy(self.codes[name])
         out, record = self.act(name, y)
-        cols = {"step": np.arange(self.steps), "t": np.arange(1, self.steps + 1) * self.dt}
-        cols.update({f"out.{s}": out[:, i] for i, s in enumerate(DOF_SLOTS)})
+        cols = {records.STEP: np.arange(self.steps), records.TIME: np.arange(1, self.steps + 1) * self.dt}
+        cols.update({records.dof_column("out", s): out[:, i] for i, s in enumerate(DOF_SLOTS)})
         cols.update(record.columns())
-        return self.sims[name].reward(record), cols
+        return self.sims[name].reward(record), cols, y
 
     def evaluate(self, trial: int, row: dict, folder: RunFolder | None) -> dict[str, float]:
-        """Noise-free rewards on every object (rollouts written if folder is given) into the row."""
+        """Noise-free rewards on every object into the row; with a folder, each rollout written with
+        the parameters that made it (records.rollout_parameters), from which it replays bit for bit."""
         rewards = {}
         for name in self.sims:
-            rewards[name], cols = self.rollout(name)
+            rewards[name], cols, y = self.rollout(name)
             if folder is not None:
-                folder.write_rollout(trial, cols, name if self.curriculum else None)
+                path = folder.write_rollout(trial, cols, name if self.curriculum else None)
+                params = records.rollout_parameters(trial, name, y, self.network.decode(y))
+                atomic_write_bytes(path.with_suffix(".json"), (json.dumps(params, indent=1) + "\n").encode())
         if self.curriculum:
-            row.update({f"reward_eval.{n}": r for n, r in rewards.items()})
-        row["reward_eval"] = float(np.mean([rewards[n] for n in self.train]))
+            row.update({records.reward_eval_column(n): r for n, r in rewards.items()})
+        row[records.REWARD_EVAL] = float(np.mean([rewards[n] for n in self.train]))
         return rewards
 
     def state_dict(self) -> dict:
@@ -286,9 +292,10 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
                 raise RunStopped(message, stop.requested)
     if bar is not None:
         bar.close()
-    n_final = max(1, int(round(cfg.final_fraction * trials)))
+    n_final = records.final_trials(trials, cfg.final_fraction)
     result = {
-        "final_reward": float(np.mean([r["reward"] for r in rows[-n_final:]])),
+        "schema_version": records.SCHEMA_VERSION,
+        "final_reward": records.final_reward([r["reward"] for r in rows], cfg.final_fraction),
         "final_reward_eval": rows[-1]["reward_eval"],
         "final_reward_eval_by_object": evals[trials - 1],
         "trained_on": exp.train, "held_out": cfg.curriculum.held_out,

@@ -233,11 +233,6 @@ class CPGNetwork:
     def n_oscillators(self) -> int:
         return len(self._osc_labels)
 
-    @property
-    def oscillator_labels(self) -> tuple[str, ...]:
-        """'expert.oscillator' per stacked oscillator, e.g. ('C.N1', ..., 'S.N1')."""
-        return tuple(self._osc_labels)
-
     def drivers(self, slot: str) -> list[str]:
         """The oscillators ('expert.oscillator') driving a slot; empty: the slot is held at out = 0."""
         d = self.slots.index(slot)

@@ -51,18 +51,13 @@ def checked_reward(reward: float, trial: int) -> float:
 
 LearnerFactory = Callable[[Any, int, int, int, int], Learner]
 
-# name → "module:attribute" (imported on first use) or a factory registered at run time. A factory
-# takes (learner_cfg, n_outputs, n_inputs, trials, seed); classes expose it as `from_config`.
+# name → "module:attribute" of its factory, imported on first use (cma is an optional dependency).
+# A factory takes (learner_cfg, n_outputs, n_inputs, trials, seed); classes expose it as `from_config`.
 _REGISTRY: dict[str, str | LearnerFactory] = {
     "actor_critic": "cpg_lab.learners.actor_critic:ActorCritic.from_config",
     "cma_es": "cpg_lab.learners.cma_es:CMAES.from_config",
     "random_search": "cpg_lab.learners.random_search:RandomSearch.from_config",
 }
-
-
-def register_learner(name: str, factory: LearnerFactory) -> None:
-    """Make `learner.name: <name>` build with factory (e.g. cma_es, random_search)."""
-    _REGISTRY[name] = factory
 
 
 def _resolve(target: str) -> LearnerFactory:

@@ -12,8 +12,8 @@ from cpg_lab.sim.controller import pd_torque
 from cpg_lab.sim.hand import DOF_SLOTS, Hand
 from cpg_lab.sim.objects import HingedObject, object_radius
 from cpg_lab.sim.reward import reward_divisor, reward_of_rotation
+from cpg_lab.records import CONTACT_STATES, FINGERS, contact_column, dof_column, force_column, tip_column
 
-CONTACT_STATES = ("none", "index", "thumb", "both")
 SENSING = ("full", "learning")  # what a trial reads besides the law's joints (Simulation.run_trial)
 HOLD_FORCE = 50.0  # N·m: the position motors that keep uncontrolled joints still (a constraint, not our PD)
 GEAR_ERP = 0.2  # pulls a coupled joint back to ratio × its driver (without it the gear drifts under load)
@@ -41,7 +41,7 @@ class TrialRecord:
 
     def contact_fractions(self) -> dict[str, float]:
         counts = np.bincount(self.contact, minlength=4) / len(self.contact)
-        return {f"contact.{name}": float(c) for name, c in zip(CONTACT_STATES, counts)}
+        return {contact_column(name): float(c) for name, c in zip(CONTACT_STATES, counts)}
 
     def columns(self) -> dict[str, np.ndarray]:
         """Flat named columns, as the rollout files store them (docs/architecture.md)."""
@@ -51,12 +51,12 @@ class TrialRecord:
         cols: dict[str, np.ndarray] = {}
         for name, arr in (("q_des", self.q_des), ("q", self.q), ("torque", self.torque)):
             for i, slot in enumerate(DOF_SLOTS):
-                cols[f"{name}.{slot}"] = arr[:, i]
-        for finger, arr in (("index", self.tip_index), ("thumb", self.tip_thumb)):
+                cols[dof_column(name, slot)] = arr[:, i]
+        for finger, arr in zip(FINGERS, (self.tip_index, self.tip_thumb)):
             for i, axis in enumerate("xyz"):
-                cols[f"tip.{finger}.{axis}"] = arr[:, i]
-        cols.update({"contact": self.contact, "force.index": self.force_index,
-                     "force.thumb": self.force_thumb, "object_angle": self.object_angle})
+                cols[tip_column(finger, axis)] = arr[:, i]
+        cols.update({"contact": self.contact, force_column("index"): self.force_index,
+                     force_column("thumb"): self.force_thumb, "object_angle": self.object_angle})
         return cols
 
 

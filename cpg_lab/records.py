@@ -1,0 +1,307 @@
+"""What a run writes and what reads it back: the one contract between cpg_lab's run and the analysis.
+
+A run folder (docs/architecture.md, "Outputs") holds
+
+- ``trials.parquet``: a row per trial (TRIAL_COLUMNS, the CPG's decoded parameters, the contact
+  fractions ``contact.<state>``, and ``reward_eval`` — with several objects ``reward_eval.<object>``
+  too — where a noise-free evaluation was made);
+- ``rollouts/[<object>/]trial_NNNNNN.parquet``: a row per control step of a noise-free rollout
+  (STEP, TIME, ``out.<slot>``, ``q_des.<slot>``, ``q.<slot>``, ``torque.<slot>``, fingertips,
+  CONTACT, forces, OBJECT_ANGLE), and beside it ``trial_NNNNNN.json``: the noise-free parameters
+  that made it (the learner's greedy outputs y and the CPG's decoding of them), from which
+  ``replay_q_des`` gives the rollout's ``q_des`` bit for bit;
+- ``result.json`` (RESULT_KEYS, with SCHEMA_VERSION), written last: the mark of a finished run;
+- ``run_config/`` and ``.hydra/``: the config it was made with.
+
+``read_run`` returns all of it, the config on today's schema (keys a run lacks take their defaults).
+"""
+from __future__ import annotations
+
+import copy
+import functools
+import json
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+import pandas as pd
+
+from cpg_lab.app.outputs import FIRST_HYDRA, HYDRA, RESULT, ROLLOUTS, TRIALS
+from cpg_lab.config.schema import LEARNER_SCHEMAS, ControllerConfig, RunConfig, with_defaults
+from cpg_lab.sim.hand import DOF_SLOTS
+
+__all__ = ["SCHEMA_VERSION", "DOF_SLOTS", "CONTACT_STATES", "CONTROL_DT", "FINAL_FRACTION",
+           "final_trials", "final_reward", "read_run", "RunRecord", "Rollout"]
+
+SCHEMA_VERSION = 2  # 1: the runs made before result.json carried a version and rollouts their parameters
+
+# ---------------------------------------------------------------------- the hand and its contacts
+CONTACT_STATES = ("none", "index", "thumb", "both")  # a rollout's CONTACT: 0, 1, 2, 3 (index + 2·thumb)
+FINGERS = ("index", "thumb")
+CONTROL_DT = ControllerConfig.control_dt  # s: one step of the CPG trajectory (controller.control_dt's default)
+FINAL_FRACTION = RunConfig.final_fraction  # the default of a run's `final_fraction`
+
+# ---------------------------------------------------------------------- trials.parquet
+TRIAL, TRIAL_OBJECT, REWARD, ROTATION = "trial", "object", "reward", "rotation"
+TD, EVALUATION, NOISE, REWARD_EVAL = "td", "evaluation", "noise", "reward_eval"
+TRIAL_COLUMNS = (TRIAL, TRIAL_OBJECT, REWARD, ROTATION, TD, EVALUATION, NOISE)
+ROWS_COLUMN = "trials_in_row"  # downsampled trials (analysis/downsample.py): trials each row stands for
+
+# ---------------------------------------------------------------------- rollouts/*.parquet
+STEP, TIME, CONTACT, OBJECT_ANGLE = "step", "t", "contact", "object_angle"
+DOF_QUANTITIES = ("out", "q_des", "q", "torque")  # per DOF slot: CPG output, desired and actual angle, torque
+
+
+def contact_column(state: str) -> str:
+    """trials.parquet: the fraction of a trial's steps in a contact state."""
+    return f"contact.{state}"
+
+
+def reward_eval_column(object_name: str) -> str:
+    """trials.parquet: the noise-free reward on one object (runs on several objects)."""
+    return f"{REWARD_EVAL}.{object_name}"
+
+
+def dof_column(quantity: str, slot: str) -> str:
+    """A rollout's column of one DOF slot: 'q_des.FE_I'."""
+    return f"{quantity}.{slot}"
+
+
+def dof_columns(quantity: str, slots: Sequence[str] = DOF_SLOTS) -> list[str]:
+    return [dof_column(quantity, s) for s in slots]
+
+
+def tip_column(finger: str, axis: str) -> str:
+    """A rollout's fingertip coordinate (m, relative to the object's centre): 'tip.index.x'."""
+    return f"tip.{finger}.{axis}"
+
+
+def force_column(finger: str) -> str:
+    """A rollout's summed normal force of one finger on the object (N)."""
+    return f"force.{finger}"
+
+
+def control_step(cfg: Any) -> float:
+    """The run's control step (s): controller.control_dt, its default where a config lacks it."""
+    try:
+        value = cfg.controller.control_dt if cfg is not None else None
+    except (AttributeError, KeyError):
+        value = None
+    return CONTROL_DT if value is None else float(value)
+
+
+# ---------------------------------------------------------------------- the final reward
+def final_trials(trials: int | float, fraction: float = FINAL_FRACTION) -> int:
+    """How many of the last trials "the reward at the end of learning" averages: the fraction of
+    them rounded up (computed to 1e-9, so 5% of 5000 is 250, not 251), at least one."""
+    return max(1, math.ceil(round(fraction * trials, 9)))
+
+
+def final_reward(rewards: np.ndarray, fraction: float = FINAL_FRACTION, trials_in_row=None) -> float:
+    """Mean reward over the last ``final_trials`` of a run's trials (the run's ``final_fraction``).
+
+    ``trials_in_row``: for downsampled trials (analysis/downsample.py), how many trials each row's
+    mean stands for; the last rows are weighted by it, the oldest of them cut to make up exactly
+    ``final_trials(their sum)`` trials."""
+    rewards = np.asarray(rewards, dtype=float)
+    if len(rewards) == 0:
+        return float("nan")
+    if trials_in_row is None:
+        return float(np.mean(rewards[-final_trials(len(rewards), fraction):]))
+    w = np.asarray(trials_in_row, dtype=float)[::-1]
+    k = final_trials(w.sum(), fraction)
+    taken = np.clip(k - (np.cumsum(w) - w), 0.0, w)  # trials taken from each row, newest first
+    return float(np.dot(rewards[::-1], taken) / taken.sum())
+
+
+# ---------------------------------------------------------------------- result.json
+RESULT_KEYS = ("schema_version", "final_reward", "final_reward_eval", "final_reward_eval_by_object",
+               "trained_on", "held_out", "final_trials", "trials", "hand", "object", "cpg", "learner",
+               "seed", "wall_time_s", "pid", "started_at", "finished_at")
+
+
+def result_version(result: dict) -> int:
+    """The schema version of a result.json (1 for those written before it carried one)."""
+    return int(result.get("schema_version", 1))
+
+
+# ---------------------------------------------------------------------- a rollout's parameters
+def rollout_parameters(trial: int, object_name: str, y: np.ndarray, decoded: dict[str, float]) -> dict:
+    """The JSON beside a rollout: the noise-free outputs y (floats round-trip exactly through JSON)
+    and the CPG's decoding of them (docs/cpg_and_learner.md)."""
+    return {"schema_version": SCHEMA_VERSION, "trial": int(trial), "object": str(object_name),
+            "y": [float(v) for v in np.asarray(y, dtype=float)],
+            "parameters": {k: float(v) for k, v in decoded.items()}}
+
+
+def replay_out(network, y: Sequence[float], steps: int, dt: float) -> np.ndarray:
+    """A rollout's CPG output out (steps, slots) from its recorded y: the run's own computation."""
+    return network.trajectory(np.asarray(y, dtype=float), steps=steps, dt=dt)
+
+
+def replay_q_des(network, hand, y: Sequence[float], steps: int, dt: float) -> np.ndarray:
+    """A rollout's desired angles q_des (steps, slots) from its recorded y."""
+    return hand.out_to_q_des(replay_out(network, y, steps, dt))
+
+
+# ---------------------------------------------------------------------- reading a run
+_ROLLOUT_RE = re.compile(r"trial_(\d+)\.parquet$")
+
+
+@dataclass
+class Rollout:
+    """One noise-free rollout of a run: its file, and (runs of SCHEMA_VERSION ≥ 2) its parameters."""
+    trial: int
+    object: str | None  # None: the run's one object
+    path: Path
+    parameters: dict | None = None  # rollout_parameters(...) as written, None for older runs
+
+    @property
+    def y(self) -> np.ndarray | None:
+        return None if self.parameters is None else np.asarray(self.parameters["y"], dtype=float)
+
+    def frame(self) -> pd.DataFrame:
+        return pd.read_parquet(self.path)
+
+
+def rollouts_of(run_dir: Path) -> list[Rollout]:
+    """Every rollout of a run, in trial order (a run on several objects: per object, by name)."""
+    base = Path(run_dir) / ROLLOUTS
+    if not base.is_dir():
+        return []
+    found = []
+    for folder, name in [(base, None)] + [(d, d.name) for d in sorted(base.iterdir()) if d.is_dir()]:
+        for f in folder.iterdir():
+            m = _ROLLOUT_RE.search(f.name)
+            if m:
+                side = f.with_suffix(".json")
+                params = json.loads(side.read_text()) if side.is_file() else None
+                found.append(Rollout(int(m.group(1)), name, f, params))
+    return sorted(found, key=lambda r: (r.object or "", r.trial))
+
+
+@functools.lru_cache(maxsize=None)
+def _defaults(learner: str | None) -> dict:
+    """RunConfig's defaults as plain containers (the learner's schema's too, by its name)."""
+    from omegaconf import OmegaConf
+    plain = OmegaConf.to_container(OmegaConf.structured(RunConfig))
+    if learner in LEARNER_SCHEMAS:
+        plain["learner"] = OmegaConf.to_container(OmegaConf.structured(LEARNER_SCHEMAS[learner]))
+    return plain
+
+
+def _merged(defaults: Any, saved: Any) -> Any:
+    """`saved` over `defaults` (mappings key by key; anything else: the saved value)."""
+    if isinstance(defaults, dict) and isinstance(saved, dict):
+        out = {k: copy.deepcopy(v) for k, v in defaults.items()}
+        for k, v in saved.items():
+            out[k] = _merged(out[k], v) if k in out else v
+        return out
+    return saved
+
+
+def read_settings(run_dir: Path) -> dict:
+    """A run's config (.hydra/config.yaml) as plain containers, every key it lacks at its schema
+    default, interpolations unresolved; ValueError if unreadable. (``read_config`` types it.)"""
+    import yaml
+    from omegaconf._utils import get_yaml_loader  # the YAML dialect OmegaConf writes and reads
+    try:
+        saved = yaml.load((Path(run_dir) / HYDRA / "config.yaml").read_text(), Loader=get_yaml_loader())
+        if not isinstance(saved, dict):
+            raise TypeError("not a mapping")
+    except Exception as err:  # noqa: BLE001 - one reason, whatever broke
+        raise ValueError(f"{HYDRA}/config.yaml unreadable ({type(err).__name__})") from None
+    learner = saved.get("learner")
+    return _merged(_defaults(learner.get("name") if isinstance(learner, dict) else None), saved)
+
+
+def setting(settings: dict, key: str, default: Any = None) -> Any:
+    """settings["a"]["b"] for key "a.b"; `default` where a part is missing or None."""
+    node: Any = settings
+    for part in key.split("."):
+        if not isinstance(node, dict) or node.get(part) is None:
+            return default
+        node = node[part]
+    return node
+
+
+@dataclass
+class RunRecord:
+    """A run folder read through the contract."""
+    path: Path
+    settings: dict  # read_settings: the config as plain containers, defaults filled
+    trials: pd.DataFrame
+    result: dict | None  # result.json; None: unfinished
+    rollouts: list[Rollout] = field(default_factory=list)
+
+    @functools.cached_property
+    def config(self) -> Any:
+        """The config typed on today's schema (cpg_lab.config.schema.with_defaults)."""
+        return read_config(self.path)
+
+    @property
+    def finished(self) -> bool:
+        return self.result is not None
+
+    @property
+    def evaluations(self) -> pd.DataFrame:
+        """The noise-free evaluations: the trials' rows with a reward_eval (and reward_eval.<object>)."""
+        if REWARD_EVAL not in self.trials.columns:
+            return pd.DataFrame(columns=[TRIAL, REWARD_EVAL])
+        cols = [TRIAL] + [c for c in self.trials.columns if c == REWARD_EVAL or c.startswith(REWARD_EVAL + ".")]
+        return self.trials.loc[self.trials[REWARD_EVAL].notna(), cols].reset_index(drop=True)
+
+    @property
+    def final_fraction(self) -> float:
+        return float(setting(self.settings, "final_fraction", FINAL_FRACTION))
+
+    def final_reward(self) -> float:
+        """The mean reward over the run's own final fraction of its trials (downsampled or not)."""
+        w = self.trials[ROWS_COLUMN].to_numpy() if ROWS_COLUMN in self.trials.columns else None
+        return final_reward(self.trials[REWARD].to_numpy(dtype=float), self.final_fraction, w)
+
+
+def read_config(run_dir: Path):
+    """A run's config (.hydra/config.yaml) on today's schema; ValueError if unreadable."""
+    from omegaconf import OmegaConf
+    try:
+        return with_defaults(OmegaConf.load(Path(run_dir) / HYDRA / "config.yaml"))
+    except Exception as err:  # noqa: BLE001 - one reason, whatever broke
+        raise ValueError(f"{HYDRA}/config.yaml unreadable ({type(err).__name__})") from None
+
+
+def read_result(run_dir: Path) -> dict | None:
+    """result.json, or None when it is missing or broken (a broken mark is not a finished run)."""
+    path = Path(run_dir) / RESULT
+    try:
+        result = json.loads(path.read_text()) if path.is_file() else None
+    except (OSError, ValueError):
+        return None
+    return result if isinstance(result, dict) else None
+
+
+def read_trials(run_dir: Path) -> pd.DataFrame:
+    """trials.parquet in trial order; ValueError naming what is wrong."""
+    import pyarrow.parquet as pq
+    path = Path(run_dir) / TRIALS
+    if not path.is_file():
+        raise ValueError(f"{TRIALS} missing")
+    try:
+        trials = pq.read_table(path).to_pandas()
+    except Exception as err:  # noqa: BLE001
+        raise ValueError(f"{TRIALS} corrupt ({type(err).__name__}: {str(err)[:80]})") from None
+    if REWARD not in trials.columns:
+        raise ValueError(f"{TRIALS} has no '{REWARD}' column")
+    if TRIAL not in trials.columns:
+        trials.insert(0, TRIAL, np.arange(len(trials)))
+    return trials.sort_values(TRIAL, kind="stable").reset_index(drop=True)
+
+
+def read_run(run_dir: str | Path) -> RunRecord:
+    """A run folder: its config with defaults, trials, result, rollouts with their parameters."""
+    run_dir = Path(run_dir)
+    return RunRecord(run_dir, read_settings(run_dir), read_trials(run_dir), read_result(run_dir),
+                     rollouts_of(run_dir))

@@ -1,0 +1,74 @@
+"""The output contract (cpg_lab/records.py): a run made by the real app, read back through it, and
+one of its rollouts replayed from its recorded parameters to the same q_des, bit for bit."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from cpg_lab import records
+from cpg_lab.cpg.network import CPGNetwork
+from cpg_lab.sim.simulation import Simulation
+
+
+@pytest.fixture(scope="module")
+def run_folder(tmp_path_factory):
+    cwd = tmp_path_factory.mktemp("records")
+    args = ["cpg=C", "trials=4", "task.steps=40", "rollout_trials=[0,-1]", "final_fraction=0.5"]
+    res = subprocess.run([sys.executable, str(ROOT / "run.py"), *args], cwd=cwd, capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    (folder,) = [p.parent for p in (cwd / "outputs" / "runs").rglob("result.json")]
+    return folder
+
+
+def test_a_run_reads_back_through_the_contract(run_folder):
+    run = records.read_run(run_folder)
+    assert run.finished and run.result["schema_version"] == records.SCHEMA_VERSION
+    assert set(run.result) == set(records.RESULT_KEYS)
+    assert run.config.learner.eta_actor == 0.1 and run.config.cpg.name == "C"  # defaults filled
+    assert list(run.trials[records.TRIAL]) == [0, 1, 2, 3]
+    # the run's own final fraction: the last 2 of 4 trials, in result.json and in the reader alike
+    assert run.result["final_trials"] == records.final_trials(4, 0.5) == 2
+    assert run.final_reward() == run.result["final_reward"] == float(np.mean(run.trials["reward"].iloc[-2:]))
+    assert list(run.evaluations[records.TRIAL]) == [0, 3]
+    assert run.evaluations[records.REWARD_EVAL].iloc[-1] == run.result["final_reward_eval"]
+    assert [r.trial for r in run.rollouts] == [0, 3] and all(r.parameters for r in run.rollouts)
+
+
+def test_a_rollout_replays_from_its_recorded_parameters_bit_for_bit(run_folder):
+    run = records.read_run(run_folder)
+    rollout = run.rollouts[-1]
+    frame = rollout.frame()
+    net = CPGNetwork.from_config(run.config.cpg, records.DOF_SLOTS)
+    assert rollout.parameters["parameters"] == net.decode(rollout.y)
+    sim = Simulation(run.config)
+    try:
+        steps, dt = int(run.config.task.steps), records.control_step(run.config)
+        q_des = records.replay_q_des(net, sim.hand, rollout.y, steps, dt)
+        out = records.replay_out(net, rollout.y, steps, dt)
+    finally:
+        sim.close()
+    np.testing.assert_array_equal(q_des, frame[records.dof_columns("q_des")].to_numpy())
+    np.testing.assert_array_equal(out, frame[records.dof_columns("out")].to_numpy())
+    assert np.array_equal(frame[records.TIME].to_numpy(), np.arange(1, steps + 1) * dt)
+
+
+def test_the_rollout_parameters_are_plain_json(run_folder):
+    params = json.loads((run_folder / "rollouts" / "trial_000000.json").read_text())
+    assert params["trial"] == 0 and len(params["y"]) == 12 and set(params["parameters"]) >= {"C.nu", "C.R1"}
+
+
+@pytest.mark.parametrize("trials, fraction, expected", [(5000, 0.05, 250), (50, 0.05, 3), (6, 0.05, 1),
+                                                        (100, 0.07, 7), (3, 1.0, 3)])
+def test_final_trials_rounds_the_fraction_up(trials, fraction, expected):
+    assert records.final_trials(trials, fraction) == expected
+
+
+def test_downsampled_rows_weigh_by_their_trials():
+    rewards = np.array([1.0, 2.0, 3.0])
+    assert records.final_reward(rewards, 0.5, trials_in_row=[2, 2, 2]) == pytest.approx(8 / 3)  # 3, 3, 2
