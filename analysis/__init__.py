@@ -1,7 +1,7 @@
 """cpg_lab analysis: run folders -> tidy pandas frames -> the paper's tables and figures.
 
     import analysis
-    runs = analysis.load_runs(["outputs/multirun/2024-01-01/12-00-00"])
+    runs = analysis.load_runs(["outputs/multirun/paper_icub"])
     runs.runs, runs.trials, runs.rollouts          # tidy frames
     analysis.final_reward_table(runs)              # Tables 3/4 (with the paper's values)
     analysis.draw_all(runs, "outputs/.../figures") # every figure (PNG + PDF) and table

@@ -1,4 +1,4 @@
-"""Learning across objects (issue 7, part 3): one network trained on several objects
+"""Learning across objects (docs/analysis.md): one network trained on several objects
 (``+experiment=across_objects``), one object held out, against per-object training.
 
     t = held_out_table(runs)          # a row per curriculum run (+ the matching per-object run)

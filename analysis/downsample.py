@@ -1,4 +1,4 @@
-"""Small copies of finished runs, for committing under analysis/reference/ (issue 6).
+"""Small copies of finished runs, for committing under analysis/reference/ (docs/analysis.md).
 
 A 5000-trial run folder holds ~1.2 MB of trials plus its checkpoint and rollouts; the paper grid is
 216 of them. The reference copy of a run keeps what the figures and tables need and is read by
@@ -10,7 +10,8 @@ A 5000-trial run folder holds ~1.2 MB of trials plus its checkpoint and rollouts
   trials) is kept exactly when ``every`` divides the last 5% (25 does for 5000 trials), and
   ``load_runs`` weights rows by ``trials_in_row`` in any case;
 - the last rollout (or the ones asked for); floats, here and in the trials, stored as float32
-  (7 significant digits: the exact final reward stays in result.json);
+  (7 significant digits: the exact final reward stays in result.json); beside it, as it is, the
+  JSON of the parameters that made it (cpg_lab/records.py), from which the rollout replays;
 - ``result.json`` with ``downsampled_every`` added, ``.hydra/config.yaml`` and ``overrides.yaml``,
   and ``run_config/`` without hydra.yaml (so that run.py, skipping a restored copy, still checks it
   against today's config).
@@ -107,6 +108,8 @@ def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last
         (dest / ROLLOUTS).mkdir(exist_ok=True)
     for _, f in keep:
         _write_parquet(_float32(pq.read_table(f).to_pandas()), dest / ROLLOUTS / f.name)
+        if f.with_suffix(".json").is_file():
+            shutil.copyfile(f.with_suffix(".json"), dest / ROLLOUTS / f.with_suffix(".json").name)
     # written last: the copy is complete once it exists
     atomic_write_bytes(dest / RESULT, json.dumps({**result, "downsampled_every": every}, indent=2).encode())
     return True
@@ -127,8 +130,8 @@ def downsample_runs(paths, to, every: int = 25, rollouts: str = "last") -> tuple
 def restore_runs(reference, outputs) -> list[Path]:
     """Copy each finished reference copy under ``reference`` to the same place under ``outputs``
     where no run folder is yet, so that re-running its sweep skips it (run.py skips any folder with a
-    result.json) instead of computing it again — what lets the paper grid span sessions on machines
-    whose outputs/ do not survive. Existing run folders are never touched. -> the folders written."""
+    result.json) instead of computing it again — what lets the paper grid span machines whose
+    outputs/ do not survive. Existing run folders are never touched. -> the folders written."""
     reference, outputs = Path(reference), Path(outputs)
     written = []
     for d in find_run_dirs([reference]):

@@ -1,4 +1,4 @@
-"""Size × thumb-opposition factorial (issue 7): the paper's two hands differ in size *and* in
+"""Size × thumb-opposition factorial (docs/analysis.md): the paper's two hands differ in size *and* in
 thumb opposition at once; a 2 × 2 factorial on one hand (``hand.scale`` × ``hand.thumb.opposition``,
 conf/experiment/opposition_vs_size.yaml) separates the two.
 

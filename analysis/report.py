@@ -91,7 +91,7 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
         put("joint_rhythm", [csv], rhythms)
     speed = {k: done[k]["data"] if k in done else None for k in ("learning_speed", "gate_mixtures")}
     for name, files, data in claims.draw_claims(table, out_dir, speed["learning_speed"],
-                                                speed["gate_mixtures"], fingers):  # SPEC §5 claims 1–4
+                                                speed["gate_mixtures"], fingers):  # the paper's claims 1–4 (docs/reproduction.md)
         put(name, files, data)
     for hand in runs.hands:
         if (table["hand"] == hand).any():

@@ -1,6 +1,6 @@
 """Final-reward tables (paper Tables 3 and 4): per hand × object × CPG, mean ± std over seeds.
 
-A run's final reward is the mean reward over its last 5% of trials (SPEC §2; computed by the
+A run's final reward is the mean reward over its last 5% of trials (cpg_lab/records.py; computed by the
 loader, ``runs.runs.final_reward``). Only finished runs (result.json present) enter the means;
 unfinished ones are counted in ``n_unfinished`` and never averaged in. Runs of another learner,
 hand scale or thumb opposition (``loading.SPLIT_KEYS``) get rows of their own; runs trained across

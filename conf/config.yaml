@@ -1,4 +1,4 @@
-# The default run: iCub, small sphere, CPG-H, the paper's actor-critic, 5000 trials (SPEC §4).
+# The default run: iCub, small sphere, CPG-H, the paper's actor-critic, 5000 trials (the paper's Section 4).
 # Every group mirrors a component of cpg_lab/; experiments (+experiment=NAME) override groups.
 defaults:
   - run_schema

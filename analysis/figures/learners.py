@@ -1,4 +1,4 @@
-"""Learner comparison (issue 7): the same 3×3 object grid as the reward curves, a line per learner
+"""Learner comparison (docs/analysis.md): the same 3×3 object grid as the reward curves, a line per learner
 (× CPG, × hand scale / opposition where those vary), mean over seeds with a band, at equal trial
 counts; and ``learners.csv``, the final rewards at those trial counts.
 

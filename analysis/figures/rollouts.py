@@ -132,7 +132,7 @@ def finger_use_data(runs: Runs) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=FINGER_USE_COLUMNS)
 
 
-SETTLED_FRACTION = 0.5   # the rhythm is read on a rollout's second half: phases lock in ~200 steps (SPEC §2)
+SETTLED_FRACTION = 0.5   # the rhythm is read on a rollout's second half: phases lock in ~200 steps (docs/cpg_and_learner.md)
 
 
 def rhythm(out: np.ndarray, t: np.ndarray) -> tuple[float, float, float]:

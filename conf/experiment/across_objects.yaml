@@ -1,5 +1,5 @@
 # @package _global_
-# Learning across objects (issue 7, part 3): one network, the paper's size-and-shape input code in
+# Learning across objects (docs/app.md): one network, the paper's size-and-shape input code in
 # use, trained on eight objects (each trial draws one uniformly) and evaluated noise-free on all nine,
 # the held-out one included, every eval_every trials. Compare the held-out object's reward with
 # per-object training of the same hand, CPG and seed (the paper grid's run).

@@ -1,5 +1,5 @@
 # @package _global_
-# Modelling ablation (issue 6): the contact friction. Not in the paper; ours is 1.0 on the object and
+# Modelling ablation (docs/reproduction.md): the contact friction. Not in the paper; ours is 1.0 on the object and
 # on the fingers (Bullet multiplies them: μ = 1.0; docs/physics.md). Asked: does a slipperier contact
 # (object.friction 0.3 → μ 0.3) change which CPG wins, and whether the best one uses the thumb in turn
 # with the index (claim 3)? The cells of the hinge_damping ablation: both hands × small/large sphere and

@@ -1,5 +1,5 @@
 # @package _global_
-# Modelling ablation (issue 6): how the oscillators' phases start. SPEC §2: every trial starts at
+# Modelling ablation (docs/reproduction.md): how the oscillators' phases start. By default every trial starts at
 # θ = 0 (cpg.initial_phase: zero) and, with w = 1, coupled phases lock slowly (median ~200 of a
 # trial's 300 steps), so the learned phase lags φ — what lets a CPG coordinate the thumb with the
 # index — shape only the end of a trial. `locked` starts them at their lags (docs/cpg_and_learner.md).

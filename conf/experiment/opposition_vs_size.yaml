@@ -1,5 +1,5 @@
 # @package _global_
-# Size vs thumb opposition, apart (SPEC §5 claim 5; issue 7). The paper's hands differ in both at
+# Size vs thumb opposition, apart (the paper's claim 5, docs/reproduction.md). The paper's hands differ in both at
 # once. Here one kinematic model, the iCub hand, is run at its own size and scaled to the DLR/HIT II's
 # (phalanges 105 mm vs 64.7 mm: × 1.62; masses × s³, inertias × s⁵), with its thumb opposition
 # active or held at the DLR's 44° (then its abduction is the fourth DOF, as on the DLR).

@@ -1,5 +1,5 @@
 # @package _global_
-# Modelling ablation (issue 6), the whole grid: Tables 3 and 4 with the hinge damped at 1e-2 N·m·s/rad
+# Modelling ablation (docs/reproduction.md), the whole grid: Tables 3 and 4 with the hinge damped at 1e-2 N·m·s/rad
 # instead of free. Why: at 1e-2 the rewards come out at the paper's scale and its best CPGs use the
 # thumb in turn with the index (scripts/finger_probe.py; the hinge_damping ablation's third level,
 # docs/reproduction.md). Both hands × 9 objects × 4 CPGs × seeds, 2000 trials (as the other ablations:

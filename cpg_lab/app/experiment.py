@@ -72,7 +72,7 @@ def prepare_config(cfg: DictConfig) -> DictConfig:
 class Experiment:
     """The pieces of one run, composed: a simulation and an input code per object, the CPG network,
     the learner. A run trains on one object (cfg.object) unless `curriculum.objects` names several:
-    then each trial draws its object uniformly from those not held out (issue 7, part 3)."""
+    then each trial draws its object uniformly from those not held out (docs/app.md)."""
 
     def __init__(self, cfg: DictConfig):
         validate_run(cfg)

@@ -154,7 +154,7 @@ def integrate(nu, amplitude, centre, phase_lag=None, coupling=None, a: float = 2
 
 
 def out_from_z(z: np.ndarray) -> np.ndarray:
-    """out = clip(z, 0, 1): the normalised desired joint angle (SPEC §2)."""
+    """out = clip(z, 0, 1): the normalised desired joint angle (docs/cpg_and_learner.md)."""
     return np.clip(z, 0.0, 1.0)
 
 

@@ -1,4 +1,4 @@
-"""The learner's input x (Section 2.2.1, SPEC §2): 8 thermometer units for size, 2 for shape."""
+"""The learner's input x (Section 2.2.1): 8 thermometer units for size, 2 for shape."""
 from __future__ import annotations
 
 import math
