@@ -33,7 +33,8 @@ import pandas as pd
 
 from cpg_lab.app.outputs import RESULT
 
-from .figures.common import band_over_seeds, cpg_label, hand_label, plt, save, slug
+from .figures.common import plt, save
+from .selection import band_over_seeds, cpg_label, hand_label, hand_order, slug
 from .loading import SPLIT_KEYS, Runs, cpg_sort_key, split_groups, split_label
 
 MATCH_SECTIONS = ("hand", "cpg", "learner", "controller", "task")
@@ -186,7 +187,7 @@ def held_out_summary(table: pd.DataFrame) -> pd.DataFrame:
                              ("gap", "gap", matched)):
             row[f"{name}_mean"], row[f"{name}_std"] = _ms(d[col])
         rows.append(row)
-    rows.sort(key=lambda e: (str(e["hand"]).lower() != "icub", str(e["hand"]), cpg_sort_key(e["cpg"]),
+    rows.sort(key=lambda e: (*hand_order(e["hand"]), cpg_sort_key(e["cpg"]),
                              str(e["learner"]), str(e["held_out"])))
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 

@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from . import paper_values
-from .figures.common import cpg_label, hand_label
+from .selection import cpg_label, hand_label
 from .loading import (SIZES, SPLIT_KEYS, cpg_key, cpg_sort_key, rows_at, split_groups, split_label,
                       varying_split_keys)
 from .tables import write_csv_and_markdown

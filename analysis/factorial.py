@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .figures.common import cpg_label, hand_label, plt, save, slug
+from .figures.common import plt, save
+from .selection import cpg_label, hand_label, hand_order, slug
 from .loading import Runs, cpg_sort_key
 from .tables import write_csv_and_markdown
 
@@ -189,7 +190,7 @@ def factorial_table(runs, factors=FACTORS, level: float = 0.95) -> pd.DataFrame:
     if r.empty:
         return pd.DataFrame(columns=cols)
     rows = []
-    for hand in sorted(r["hand"].unique(), key=lambda h: (str(h).lower() != "icub", str(h))):
+    for hand in sorted(r["hand"].unique(), key=hand_order):
         h = r[r["hand"] == hand]
         la, lb = factor_levels(h[fa], fa), factor_levels(h[fb], fb)
         cells = [(a, b) for a in la for b in lb]
@@ -287,7 +288,7 @@ def factorial_hands(runs, factors=FACTORS) -> list:
     for hand, h in r.groupby("hand", sort=False):
         if all(f in h.columns and len(factor_levels(h[f], f)) >= 2 for f in factors):
             out.append(hand)
-    return sorted(out, key=lambda h: (str(h).lower() != "icub", str(h)))
+    return sorted(out, key=hand_order)
 
 
 # --- the interaction plot ---------------------------------------------------------------------

@@ -22,13 +22,14 @@ vectors (0: the same mixture, 2: disjoint).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from itertools import combinations
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .figures.common import cpg_label, hand_label, moving_average, objects_of
+from .selection import cpg_label, hand_label, moving_average, objects_of
 from .loading import (FINAL_FRACTION, SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, rows_at,
                       rows_for_window, split_groups, split_label, trials_per_row, varying_split_keys)
 from .tables import write_csv_and_markdown
@@ -296,16 +297,32 @@ def to_markdown(summary: pd.DataFrame, mixtures: pd.DataFrame, window: int = 50,
     return "\n".join(lines) + "\n"
 
 
-def draw_learning_speed(runs: Runs, out_dir, window: int = 50) -> list:
-    """What draw_all writes: [(name, files, data)] — learning_speed.{csv,md} (the summary and, in
-    the Markdown, the gate mixtures and the runs that fell), gate_mixtures.csv and fallen_runs.csv;
-    nothing without a finished run."""
+@dataclass(frozen=True)
+class SpeedTables:
+    """The learning-speed frames: the summary per cell, CPG-H's gate mixtures, the runs that fell."""
+    summary: pd.DataFrame
+    mixtures: pd.DataFrame
+    fallen: pd.DataFrame
+
+
+def speed_tables(runs: Runs, window: int = 50) -> SpeedTables | None:
+    """SpeedTables of the runs; None without a finished run."""
     per_run = run_speed_table(runs, window)
     if per_run.empty:
-        return []
-    summary = speed_summary(runs, per_run, window)
-    mixtures = gate_mixtures(per_run)
-    fallen = fallen_runs(per_run)
+        return None
+    return SpeedTables(speed_summary(runs, per_run, window), gate_mixtures(per_run), fallen_runs(per_run))
+
+
+def draw_learning_speed(runs: Runs, out_dir, window: int = 50) -> list:
+    """[(name, files, data)]: the files of write_learning_speed; nothing without a finished run."""
+    speed = speed_tables(runs, window)
+    return [] if speed is None else write_learning_speed(speed, out_dir, window)
+
+
+def write_learning_speed(speed: SpeedTables, out_dir, window: int = 50) -> list:
+    """[(name, files, data)] — learning_speed.{csv,md} (the summary and, in the Markdown, the gate
+    mixtures and the runs that fell), gate_mixtures.csv (if any) and fallen_runs.csv."""
+    summary, mixtures, fallen = speed.summary, speed.mixtures, speed.fallen
     md = to_markdown(summary, mixtures, window, fallen)
     out = [("learning_speed", write_csv_and_markdown(summary, out_dir, "learning_speed", md), summary)]
     if len(mixtures):

@@ -232,7 +232,8 @@ class Runs:
 
     @property
     def hands(self) -> list[str]:
-        return sorted(self.runs["hand"].unique(), key=lambda h: (str(h).lower() != "icub", str(h)))
+        from .selection import hand_order
+        return sorted(self.runs["hand"].unique(), key=hand_order)
 
     def run_info(self, run: str) -> pd.Series:
         return self.runs.set_index("run").loc[run]

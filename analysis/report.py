@@ -1,20 +1,29 @@
-"""draw_all: every table and figure of the analysis, into one folder."""
+"""draw_all: every table and figure of the analysis, into one folder, as a list of steps (STEPS).
+
+Each step declares what it reads (``needs``: fields of ``Inputs`` an earlier step computed) and what
+it computes for later ones (``makes``); the computations are in the analysis modules (tables,
+learning_speed, measures, claims, …), the drawing in figures/.
+"""
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, Callable
 
 import pandas as pd
 
-from . import across_objects, claims, factorial, learning_speed, tables
+from . import across_objects, claims, factorial, learning_speed, measures, tables
 from .animation import animate_rollout
 from .figures import gates as fg
 from .figures import learners as fl
 from .figures import rewards as fr
 from .figures import rollouts as fro
-from .figures.common import detail_figures, details_level, save, slug
+from .figures.common import save
+from .figures.final_reward import plot_final_reward_heatmap
 from .loading import Runs, cpg_key
+from .selection import detail_figures, details_level, slug
 from .paper_values import PAPER_FIGURES, paper_hand
 
 
@@ -50,92 +59,178 @@ def _gif_run(runs: Runs):
     return r.sort_values(["_f", "_h", "final_reward"], ascending=False).iloc[0]["run"]
 
 
+@dataclass
+class Inputs:
+    """What the steps read: the runs and the options, then what earlier steps computed."""
+    everything: Runs            # every run read
+    runs: Runs                  # the runs on one object (across_objects.split_runs)
+    curriculum: Runs            # the runs trained across objects
+    out_dir: Path
+    window: int
+    band: str
+    formats: tuple
+    pick: Any
+    which: str                  # details_level
+    gif: bool
+    quiet: bool
+    table: pd.DataFrame | None = None                    # final_reward
+    speed: learning_speed.SpeedTables | None = None      # learning_speed
+    fingers: pd.DataFrame | None = None                  # finger_use
+    done: dict = field(default_factory=dict)             # {name: {"files", "data"}} written so far
+
+
+Output = list  # [(name, files, data)]
+
+
+@dataclass(frozen=True)
+class Step:
+    name: str
+    run: Callable[[Inputs], Output]
+    needs: tuple[str, ...] = ()   # fields of Inputs set by earlier steps
+    makes: tuple[str, ...] = ()   # the fields this step sets
+
+
+def _final_reward(i: Inputs) -> Output:
+    i.table = tables.final_reward_table(i.runs)
+    return [("final_reward_table", tables.write_tables(i.table, i.out_dir), i.table)]
+
+
+def _factorial(i: Inputs) -> Output:   # size × opposition
+    return list(factorial.draw_factorial(i.runs, i.out_dir, i.formats))
+
+
+def _learning_speed(i: Inputs) -> Output:   # claim 4
+    i.speed = learning_speed.speed_tables(i.runs, i.window)
+    return [] if i.speed is None else learning_speed.write_learning_speed(i.speed, i.out_dir, i.window)
+
+
+def _csv(out_dir: Path, name: str, data: pd.DataFrame) -> Output:
+    if not len(data):
+        return []
+    csv = out_dir / f"{name}.csv"
+    data.to_csv(csv, index=False, float_format="%.4f")
+    return [(name, [csv], data)]
+
+
+def _finger_use(i: Inputs) -> Output:
+    i.fingers = measures.finger_use_data(i.runs)
+    return _csv(i.out_dir, "finger_use", i.fingers)
+
+
+def _joint_rhythm(i: Inputs) -> Output:
+    return _csv(i.out_dir, "joint_rhythm", measures.joint_rhythm_data(i.runs))
+
+
+def _claims(i: Inputs) -> Output:   # the paper's claims 1–4 (docs/reproduction.md)
+    speed = i.speed
+    summary = None if speed is None else speed.summary
+    mixtures = None if speed is None or not len(speed.mixtures) else speed.mixtures
+    return claims.draw_claims(i.table, i.out_dir, summary, mixtures, i.fingers)
+
+
+def _per_hand(i: Inputs) -> Output:
+    out = []
+    runs, table = i.runs, i.table
+    for hand in runs.hands:
+        if (table["hand"] == hand).any():
+            fig = plot_final_reward_heatmap(table, hand)
+            out.append((f"final_reward_{hand}", save(fig, i.out_dir, slug("final_reward", hand), i.formats),
+                        table[table["hand"] == hand]))
+        d = fr.reward_curve_data(runs, hand, i.window, i.band)
+        fig = fr.plot_reward_curves(d, hand, i.window, i.band, runs.runs[runs.runs["hand"] == hand])
+        out.append((f"reward_curves_{hand}", save(fig, i.out_dir, slug("reward_curves", hand), i.formats), d))
+        for kind, obj, _numbers in detail_figures(runs.runs, hand, i.which):
+            d, fig = detail_figure(runs, hand, kind, obj, i.window, i.pick)
+            if fig is not None:
+                name = slug(kind, hand, obj)
+                out.append((name, save(fig, i.out_dir, name, i.formats), d))
+    return out
+
+
+def _learners(i: Inputs) -> Output:   # several learners
+    return list(fl.draw_learners(i.runs, i.out_dir, i.window, i.band, i.formats))
+
+
+def _across_objects(i: Inputs) -> Output:
+    if not len(i.curriculum.runs):
+        return []
+    return list(across_objects.draw_across_objects(i.everything, i.out_dir, i.formats, i.band))
+
+
+def _out_vector(i: Inputs) -> Output:
+    d = fro.out_vector_data(i.runs, pick=i.pick)
+    if not (d["source"] == "run").any():
+        return []
+    csv = i.out_dir / "out_vector.csv"
+    fro.out_vector_wide(d).to_csv(csv, index=False, float_format="%.4f")
+    return [("out_vector", [csv, *save(fro.plot_out_vector(d), i.out_dir, "out_vector", i.formats)], d)]
+
+
+def _animation(i: Inputs) -> Output:
+    if not i.gif:
+        return []
+    run = _gif_run(i.runs)
+    if run is None:
+        if not i.quiet:
+            print("analysis: GIF skipped: no run has a rollout")
+        return []
+    p = animate_rollout(i.runs, run, i.out_dir / f"{slug('rollout', run)}.gif", quiet=i.quiet)
+    return [] if p is None else [("animation", [p], pd.DataFrame({"run": [run]}))]
+
+
+def _paper_figures(i: Inputs) -> Output:
+    index = paper_figure_index(i.runs, i.done)
+    if not (index["ours"] != "").any():
+        return []
+    md = i.out_dir / "paper_figures.md"
+    md.write_text("| paper | what it shows | ours |\n|---|---|---|\n" + "".join(
+        f"| Fig {r.figure} | {r.shows} | {r.ours or '—'} |\n" for r in index.itertuples()))
+    return [("paper_figures", [md], index)]
+
+
+STEPS: tuple[Step, ...] = (
+    Step("final_reward", _final_reward, makes=("table",)),
+    Step("factorial", _factorial),
+    Step("learning_speed", _learning_speed, makes=("speed",)),
+    Step("finger_use", _finger_use, makes=("fingers",)),
+    Step("joint_rhythm", _joint_rhythm),
+    Step("claims", _claims, needs=("table", "speed", "fingers")),
+    Step("per_hand", _per_hand, needs=("table",)),
+    Step("learners", _learners),
+    Step("across_objects", _across_objects),
+    Step("out_vector", _out_vector),
+    Step("animation", _animation),
+    Step("paper_figures", _paper_figures, needs=("done",)),
+)
+
+
 def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=("png", "pdf"),
              pick="median", gif: bool = True, details: bool | str = True, quiet: bool = False) -> dict:
-    """Write all tables and figures into ``out_dir``.
+    """Write all tables and figures into ``out_dir``: the STEPS, in order.
 
     Returns {name: {"files": [Path, ...], "data": DataFrame}} — the data each figure draws.
     ``details``: which per-object figures (contacts, fingertips, joints, gates) — "all" (or True):
-    every object; "paper": those of the paper's figures (figures.common.detail_figures); "none" (or
+    every object; "paper": those of the paper's figures (selection.detail_figures); "none" (or
     False): none. ``paper_figures.md`` lists the paper's Figs 5–18 beside the files drawn for them.
     """
-    which = details_level(details)
+    which = details_level(details)   # a bad choice refused before anything is written
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    done: dict = {}
     t0 = time.perf_counter()
-
-    def put(name, files, data):
-        done[name] = {"files": list(files), "data": data}
-        if not quiet:
-            for f in files:
-                print(f"analysis: wrote {f}")
-
-    everything = runs   # runs trained across objects: only their own figures (the end); the rest per object
-    runs, curriculum = across_objects.split_runs(runs)
-    table = tables.final_reward_table(runs)
-    put("final_reward_table", tables.write_tables(table, out_dir), table)
-    for name, files, data in factorial.draw_factorial(runs, out_dir, formats):  # size × opposition
-        put(name, files, data)
-    for name, files, data in learning_speed.draw_learning_speed(runs, out_dir, window):  # claim 4
-        put(name, files, data)
-    fingers = fro.finger_use_data(runs)
-    if len(fingers):
-        csv = out_dir / "finger_use.csv"
-        fingers.to_csv(csv, index=False, float_format="%.4f")
-        put("finger_use", [csv], fingers)
-    rhythms = fro.joint_rhythm_data(runs)
-    if len(rhythms):
-        csv = out_dir / "joint_rhythm.csv"
-        rhythms.to_csv(csv, index=False, float_format="%.4f")
-        put("joint_rhythm", [csv], rhythms)
-    speed = {k: done[k]["data"] if k in done else None for k in ("learning_speed", "gate_mixtures")}
-    for name, files, data in claims.draw_claims(table, out_dir, speed["learning_speed"],
-                                                speed["gate_mixtures"], fingers):  # the paper's claims 1–4 (docs/reproduction.md)
-        put(name, files, data)
-    for hand in runs.hands:
-        if (table["hand"] == hand).any():
-            fig = tables.plot_final_reward_heatmap(table, hand)
-            put(f"final_reward_{hand}", save(fig, out_dir, slug("final_reward", hand), formats),
-                table[table["hand"] == hand])
-        d = fr.reward_curve_data(runs, hand, window, band)
-        fig = fr.plot_reward_curves(d, hand, window, band, runs.runs[runs.runs["hand"] == hand])
-        put(f"reward_curves_{hand}", save(fig, out_dir, slug("reward_curves", hand), formats), d)
-
-        for kind, obj, _numbers in detail_figures(runs.runs, hand, which):
-            d, fig = detail_figure(runs, hand, kind, obj, window, pick)
-            if fig is not None:
-                name = slug(kind, hand, obj)
-                put(name, save(fig, out_dir, name, formats), d)
-
-    for name, files, data in fl.draw_learners(runs, out_dir, window, band, formats):  # several learners
-        put(name, files, data)
-    if len(curriculum.runs):
-        for name, files, data in across_objects.draw_across_objects(everything, out_dir, formats, band):
-            put(name, files, data)
-
-    d = fro.out_vector_data(runs, pick=pick)
-    if (d["source"] == "run").any():
-        csv = out_dir / "out_vector.csv"
-        fro.out_vector_wide(d).to_csv(csv, index=False, float_format="%.4f")
-        put("out_vector", [csv, *save(fro.plot_out_vector(d), out_dir, "out_vector", formats)], d)
-
-    if gif:
-        run = _gif_run(runs)
-        if run is None:
+    per_object, curriculum = across_objects.split_runs(runs)
+    inputs = Inputs(everything=runs, runs=per_object, curriculum=curriculum, out_dir=out_dir, window=window,
+                    band=band, formats=tuple(formats), pick=pick, which=which, gif=gif, quiet=quiet)
+    made = {"done"}
+    for step in STEPS:
+        missing = [n for n in step.needs if n not in made]
+        assert not missing, f"step {step.name} needs {missing} before it"  # STEPS' order, not the input
+        for name, files, data in step.run(inputs):
+            inputs.done[name] = {"files": list(files), "data": data}
             if not quiet:
-                print("analysis: GIF skipped: no run has a rollout")
-        else:
-            p = animate_rollout(runs, run, out_dir / f"{slug('rollout', run)}.gif", quiet=quiet)
-            if p is not None:
-                put("animation", [p], pd.DataFrame({"run": [run]}))
-    index = paper_figure_index(runs, done)
-    if (index["ours"] != "").any():
-        md = out_dir / "paper_figures.md"
-        md.write_text("| paper | what it shows | ours |\n|---|---|---|\n" + "".join(
-            f"| Fig {r.figure} | {r.shows} | {r.ours or '—'} |\n" for r in index.itertuples()))
-        put("paper_figures", [md], index)
+                for f in files:
+                    print(f"analysis: wrote {f}")
+        made.update(step.makes)
     if not quiet:
-        n = sum(len(v["files"]) for v in done.values())
+        n = sum(len(v["files"]) for v in inputs.done.values())
         print(f"analysis: {n} files in {out_dir} ({time.perf_counter() - t0:.1f} s)")
-    return done
+    return inputs.done

@@ -76,9 +76,8 @@ def main() -> None:
 
 def physics_ms_per_trial(hand: str, trials: int = 10) -> float:
     """ms of Simulation.run_trial on a CPG-like trajectory (the denominator of the core's share)."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
     from bench_physics import trajectories
-    from conftest import compose_config
+    from cpg_lab.config.compose import compose_config
     from cpg_lab.sim.simulation import Simulation
     sim = Simulation(compose_config([f"hand={hand}"]))
     q_des = [sim.hand.out_to_q_des(o) for o in trajectories(trials, sim.steps)]

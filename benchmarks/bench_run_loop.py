@@ -13,8 +13,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
-from conftest import compose_config  # noqa: E402
+sys.path.insert(0, str(ROOT))
+from cpg_lab.config.compose import compose_config  # noqa: E402
 from cpg_lab.app.experiment import Experiment, run_experiment  # noqa: E402
 
 

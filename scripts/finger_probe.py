@@ -30,11 +30,11 @@ import numpy as np
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
+sys.path.insert(0, str(ROOT))
 
-from conftest import compose_config  # noqa: E402  (the real composition of conf/, as benchmarks/ use it)
+from cpg_lab.config.compose import compose_config  # noqa: E402  (the real composition of conf/)
 
-from analysis.figures.rollouts import finger_alternations  # noqa: E402
+from analysis.measures import finger_alternations  # noqa: E402
 from cpg_lab.sim.hand import DOF_SLOTS  # noqa: E402
 from cpg_lab.sim.simulation import Simulation  # noqa: E402
 

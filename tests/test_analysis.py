@@ -23,10 +23,11 @@ sys.path[:0] = [str(ROOT), str(Path(__file__).resolve().parent)]
 import synthetic_runs as syn  # noqa: E402
 
 import analysis  # noqa: E402
-from analysis import paper_values, tables  # noqa: E402
+from analysis import measures, paper_values, tables  # noqa: E402
 from analysis.animation import animate_rollout, rollout_frames  # noqa: E402
 from analysis.figures import gates, rewards, rollouts  # noqa: E402
-from analysis.figures.common import moving_average  # noqa: E402
+from analysis.figures.final_reward import plot_final_reward_heatmap  # noqa: E402
+from analysis.selection import moving_average  # noqa: E402
 from analysis.loading import SIZE_M  # noqa: E402
 
 N_TRIALS = 120
@@ -209,7 +210,7 @@ def test_final_reward_table_best_and_paper(grid_runs, tmp_path):
     back = pd.read_csv(csv)
     assert list(back.columns) == tables.COLUMNS and len(back) == 36
 
-    fig = tables.plot_final_reward_heatmap(t, "icub")
+    fig = plot_final_reward_heatmap(t, "icub")
     ax = fig.axes[0]
     boxes = [p for p in ax.patches if p.get_label() == "best"]
     assert len(boxes) == 9
@@ -348,10 +349,10 @@ def test_out_vector_beside_table5(small):
 
 def test_rhythm_of_a_known_oscillation():
     t = np.arange(150) * 0.01
-    centre, amplitude, freq = rollouts.rhythm(0.6 + 0.2 * np.sin(2 * np.pi * 3.7 * t + 0.4), t)
+    centre, amplitude, freq = measures.rhythm(0.6 + 0.2 * np.sin(2 * np.pi * 3.7 * t + 0.4), t)
     assert centre == pytest.approx(0.6, abs=0.01) and amplitude == pytest.approx(0.2, abs=0.002)
     assert freq == pytest.approx(3.7, rel=0.005)
-    c, a, f = rollouts.rhythm(np.full(150, 0.3), t)          # held still: a centre, no rhythm
+    c, a, f = measures.rhythm(np.full(150, 0.3), t)          # held still: a centre, no rhythm
     assert (c, a) == (pytest.approx(0.3), 0.0) and math.isnan(f)
 
 
@@ -360,12 +361,12 @@ def test_joint_rhythm_reads_the_settled_second_half(tmp_path):
     and ν = 5.5 Hz: on the rollout's second half, centre 0.43·1.27, amplitude 0.43, 5.5 Hz."""
     syn.write_run(tmp_path / "0", "dlr", "sphere", "small", "C", 0, 40, rollout_trials=[39])
     syn.write_run(tmp_path / "1", "dlr", "sphere", "small", "H", 0, 40, rollout_trials=[39], finished=False)
-    d = rollouts.joint_rhythm_data(analysis.load_runs(tmp_path, quiet=True))
+    d = measures.joint_rhythm_data(analysis.load_runs(tmp_path, quiet=True))
     assert len(d) == 4 and set(d["cpg"]) == {"C"}                  # finished runs only, a row per slot
     assert set(d.loc[d["slot"] == "ROT_T", "label"]) == {"ROT_T (AA_T)"}
     assert np.allclose(d["centre"], 0.43 * 1.27, atol=0.01) and np.allclose(d["amplitude"], 0.43, atol=0.01)
     assert np.allclose(d["frequency_hz"], 5.5, rtol=0.01)
-    whole = rollouts.joint_rhythm_data(analysis.load_runs(tmp_path, quiet=True), settled=1.0)
+    whole = measures.joint_rhythm_data(analysis.load_runs(tmp_path, quiet=True), settled=1.0)
     assert (whole["centre"] < d["centre"]).all()                   # the start, still rising, pulls it down
 
 

@@ -28,7 +28,9 @@ from analysis import across_objects as ao  # noqa: E402
 from analysis import tables  # noqa: E402
 from analysis.figures import learners as fl  # noqa: E402
 from analysis.figures import rewards  # noqa: E402
-from analysis.figures.common import moving_average, plt  # noqa: E402
+from analysis.figures.final_reward import plot_final_reward_heatmap  # noqa: E402
+from analysis.figures.common import plt  # noqa: E402
+from analysis.selection import moving_average  # noqa: E402
 
 # --- several learners -------------------------------------------------------------------------
 
@@ -150,7 +152,7 @@ def test_final_reward_table_and_curves_split_by_learner(lr_runs):
     heads = [ln for ln in md.splitlines() if ln.startswith("### ")]
     assert heads == ["### iCub — actor_critic (paper's Table 3)", "### iCub — cma_es (paper's Table 3)",
                      "### iCub — random_search (paper's Table 3)"]
-    fig = tables.plot_final_reward_heatmap(t, "icub")
+    fig = plot_final_reward_heatmap(t, "icub")
     assert [x.get_text() for x in fig.axes[0].get_yticklabels()][:3] == [
         "small sphere · actor_critic", "small sphere · cma_es", "small sphere · random_search"]
     assert sum(p.get_label() == "best" for p in fig.axes[0].patches) == 6

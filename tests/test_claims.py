@@ -173,14 +173,14 @@ def test_draw_all_writes_the_claims_per_ablation_level(ablation_runs, tmp_path):
     ([3, 0, 3, 2, 0, 2], 0),              # both, then the index lets go: the thumb never took over
     ([2, 2, 0, 0, 2], 0), ([], 0), ([0, 0], 0)])
 def test_finger_alternations_counts_the_touch_passing_between_fingers(contact, n):
-    from analysis.figures.rollouts import finger_alternations
+    from analysis.measures import finger_alternations
     assert finger_alternations(np.array(contact)) == n
 
 
 def test_finger_use_of_an_antiphase_rollout(tmp_path):
     """The synthetic rollout's index and thumb touch in antiphase (one episode each per cycle): its
     alternations are its touching episodes less one, counted here from the contact column's edges."""
-    from analysis.figures.rollouts import finger_use_data
+    from analysis.measures import finger_use_data
     syn.write_run(tmp_path / "0", "dlr", "sphere", "small", "M", 0, 40, rollout_trials=[39])
     runs = analysis.load_runs(tmp_path, quiet=True)
     f = finger_use_data(runs)

@@ -1,4 +1,5 @@
-"""Shared helpers: backend, colours, labels, saving, picking a representative run."""
+"""What every figure shares: the backend, colours, saving, grid dressing; the labels and selections
+of analysis/selection.py, re-exported for the figure modules."""
 
 from __future__ import annotations
 
@@ -13,101 +14,21 @@ if "MPLBACKEND" not in os.environ and "ipykernel" not in sys.modules:
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
 
-from cpg_lab.records import CONTACT_STATES  # noqa: E402,F401 - the contact states' names, re-exported
-
-from ..loading import CPG_ORDER, SHAPES, SIZES, Runs, cpg_key, cpg_sort_key  # noqa: E402
-from ..paper_values import PAPER_FIGURES, paper_hand  # noqa: E402
+from ..loading import cpg_key  # noqa: E402
+from ..selection import (DETAIL_KINDS, DETAILS, HAND_LABELS, band_over_seeds, cpg_label, cpgs_of,  # noqa: E402,F401
+                         detail_figures, details_level, hand_label, hand_order, moving_average,
+                         object_grid, objects_of, ordered, pick_runs, slug)
 
 CPG_COLOURS = {"S": "tab:green", "M": "tab:orange", "C": "tab:blue", "H": "tab:red"}
 GATE_COLOURS = {"C": "tab:blue", "M": "tab:orange", "S": "tab:green"}
 FINGER_COLOURS = {"index": "tab:blue", "thumb": "tab:red"}
-HAND_LABELS = {"icub": "iCub", "dlr": "DLR/HIT II"}
-DETAIL_KINDS = ("contacts", "fingertips", "joints", "gates")     # the per-object figures
-DETAILS = ("all", "paper", "none")
-
-
 def cpg_colour(name) -> str:
     k = cpg_key(name)
     if k in CPG_COLOURS:
         return CPG_COLOURS[k]
     palette = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     return palette[hash(str(name)) % len(palette)]
-
-
-def cpg_label(name) -> str:
-    k = cpg_key(name)
-    return f"CPG-{k}" if k in CPG_ORDER else str(name)
-
-
-def hand_label(name) -> str:
-    n = str(name).lower()
-    for k, v in HAND_LABELS.items():
-        if k in n:
-            return v
-    return str(name)
-
-
-def ordered(values, canonical) -> list:
-    """Canonical values first (in order), then any others sorted."""
-    vals = list(dict.fromkeys(values))
-    return [v for v in canonical if v in vals] + sorted(v for v in vals if v not in canonical)
-
-
-def object_grid(runs_df: pd.DataFrame) -> tuple[list[str], list[str]]:
-    """Rows (sizes) and columns (shapes): always the paper's 3×3, plus any other sizes/shapes."""
-    sizes = ordered(list(SIZES) + list(runs_df["size"].unique()), SIZES)
-    shapes = ordered(list(SHAPES) + list(runs_df["shape"].unique()), SHAPES)
-    return sizes, shapes
-
-
-def cpgs_of(df: pd.DataFrame) -> list[str]:
-    return sorted(df["cpg"].unique(), key=cpg_sort_key)
-
-
-def objects_of(runs_df: pd.DataFrame) -> list[tuple[str, str, str]]:
-    """(object, size, shape) in paper order: size rows, shape columns."""
-    sizes, shapes = object_grid(runs_df)
-    objs = runs_df[["object", "size", "shape"]].drop_duplicates()
-    objs = objs.assign(_r=objs["size"].map(sizes.index), _c=objs["shape"].map(shapes.index))
-    objs = objs.sort_values(["_r", "_c", "object"])
-    return list(objs[["object", "size", "shape"]].itertuples(index=False, name=None))
-
-
-def details_level(details) -> str:
-    """One of DETAILS from a ``details`` argument: True / False as "all" / "none"; anything else a
-    ValueError naming the choices."""
-    which = ("all" if details else "none") if isinstance(details, bool) else details
-    if which not in DETAILS:
-        raise ValueError(f"details must be one of {', '.join(DETAILS)} (or True / False), not {details!r}")
-    return which
-
-
-def detail_figures(runs_df: pd.DataFrame, hand, which="all") -> list[tuple[str, str, tuple[int, ...]]]:
-    """The per-object figures to draw for ``hand``: (kind, object, numbers of the paper's figures it
-    redraws), kind in DETAIL_KINDS. ``which``: "all" — every object run, every kind; "paper" — the
-    paper's Figs 6–9 and 11–18 whose object was run (if none was, every kind of the hand's first object,
-    so that a folder without the paper's objects still shows one); "none" — nothing (True / False:
-    "all" / "none")."""
-    which = details_level(which)
-    objs = [o for o, _, _ in objects_of(runs_df[runs_df["hand"] == hand])]
-    paper = [f for f in PAPER_FIGURES if f.hand == paper_hand(hand) and f.kind in DETAIL_KINDS]
-    numbers = {}
-    for f in paper:
-        numbers.setdefault((f.kind, f.object), []).append(f.number)
-    if which == "none" or not objs:
-        return []
-    if which == "all" or not any(o in objs for _k, o in numbers):
-        pairs = [(k, o) for o in (objs if which == "all" else objs[:1]) for k in DETAIL_KINDS]
-    else:
-        pairs = [(k, o) for k, o in numbers if o in objs]
-    return [(k, o, tuple(numbers.get((k, o), ()))) for k, o in pairs]
-
-
-def slug(*parts) -> str:
-    s = "_".join(str(p) for p in parts if p is not None and str(p) != "")
-    return "".join(c if c.isalnum() or c in "-_." else "-" for c in s)
 
 
 def save(fig, out_dir, name: str, formats=("png", "pdf"), dpi: int = 110) -> list[Path]:
@@ -120,62 +41,6 @@ def save(fig, out_dir, name: str, formats=("png", "pdf"), dpi: int = 110) -> lis
         files.append(f)
     plt.close(fig)
     return files
-
-
-def pick_runs(runs: Runs, hand, obj, pick="median", need_rollout=True) -> pd.DataFrame:
-    """One representative run per CPG for (hand, object).
-
-    pick: 'median' (the seed whose final reward is nearest the median over seeds), 'best',
-    or an int seed. Finished runs are preferred; unfinished ones are used only if no finished run
-    of that CPG exists.
-    """
-    df = runs.runs[(runs.runs["hand"] == hand) & (runs.runs["object"] == obj)]
-    if need_rollout:
-        df = df[df["n_rollouts"] > 0]
-    chosen = []
-    for cpg in cpgs_of(df) if len(df) else []:
-        g = df[df["cpg"] == cpg]
-        if g["finished"].any():
-            g = g[g["finished"]]
-        if isinstance(pick, (int, np.integer)) and not isinstance(pick, bool):
-            g2 = g[g["seed"] == pick]
-            g = g2 if len(g2) else g
-            chosen.append(g.iloc[0])
-        elif pick == "best":
-            chosen.append(g.loc[g["final_reward"].idxmax()] if g["final_reward"].notna().any() else g.iloc[0])
-        else:
-            fr = g["final_reward"]
-            if fr.notna().any():
-                med = fr.median()
-                chosen.append(g.loc[(fr - med).abs().idxmin()])
-            else:
-                chosen.append(g.iloc[0])
-    return pd.DataFrame(chosen).reset_index(drop=True) if chosen else df.iloc[:0]
-
-
-def moving_average(x: np.ndarray, window: int) -> np.ndarray:
-    """Trailing moving average; the first window-1 points average what exists so far."""
-    x = np.asarray(x, dtype=float)
-    if window <= 1 or len(x) == 0:
-        return x.copy()
-    c = np.cumsum(np.insert(x, 0, 0.0))
-    out = np.empty_like(x)
-    w = min(window, len(x))
-    out[:w] = c[1:w + 1] / np.arange(1, w + 1)
-    out[w:] = (c[w + 1:] - c[1:len(x) - w + 1]) / w
-    return out
-
-
-def band_over_seeds(frame: pd.DataFrame, keys: list[str], value: str, band: str = "std") -> pd.DataFrame:
-    """Per group of `keys`: mean of `value` over seeds, a band (lo, hi) of ± std or min–max, n_seeds."""
-    a = frame.groupby(keys, sort=True, dropna=False)[value].agg(
-        ["mean", "std", "min", "max", "count"]).reset_index()
-    if band == "std":
-        sd = a["std"].fillna(0.0)
-        a["lo"], a["hi"] = a["mean"] - sd, a["mean"] + sd
-    else:
-        a["lo"], a["hi"] = a["min"], a["max"]
-    return a.rename(columns={"count": "n_seeds"})
 
 
 def grid_legend(fig, axes, max_columns: int = 6, **kwargs) -> int:

@@ -216,15 +216,15 @@ def _run_owned(cfg: DictConfig, folder: RunFolder) -> dict:
         else:
             log.info("%s is finished (result.json): skipped; overwrite=true re-runs it", run_dir)
         return folder.read_result()
-    if cfg.overwrite:
-        folder.clear()
-    checkpoint = folder.load_checkpoint()  # before building anything: a bad checkpoint is one line
-    if checkpoint is not None and checkpoint[0]["config"] != me:
-        raise ConfigError(f"checkpoint in {run_dir} was made with another config: delete it, or run "
-                          "with overwrite=true, to start this one afresh")
-    folder.keep_first_config(me)
-    exp = Experiment(cfg)
+    exp = Experiment(cfg)  # every check of the config, before anything is written into the folder
     try:
+        if cfg.overwrite:
+            folder.clear()
+        checkpoint = folder.load_checkpoint()  # a bad checkpoint is one line
+        if checkpoint is not None and checkpoint[0]["config"] != me:
+            raise ConfigError(f"checkpoint in {run_dir} was made with another config: delete it, or run "
+                              "with overwrite=true, to start this one afresh")
+        folder.keep_first_config(me)
         return _trials(cfg, folder, exp, me, checkpoint)
     finally:
         exp.close()

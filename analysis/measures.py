@@ -1,0 +1,116 @@
+"""Measures of the noise-free rollouts that the claims read (cpg_lab/records.py's columns): who
+touches the object and whether index and thumb take turns (finger use), and each joint's rhythm
+(centre, amplitude, frequency). Data frames only; figures/rollouts.py draws the rollouts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from cpg_lab.records import CONTACT_STATES, CONTROL_DT
+
+from .loading import SLOTS, SPLIT_KEYS, Runs
+
+
+def rollout_time(ro: pd.DataFrame) -> np.ndarray:
+    """A rollout's time column (s); from its steps at the default control step if it has none."""
+    return (ro["t"] if "t" in ro.columns else ro["step"] * CONTROL_DT).to_numpy()
+
+
+def finger_alternations(contact: np.ndarray) -> int:
+    """How often the touch passes from one finger to the other along a rollout's contact states
+    (0 none, 1 index, 2 thumb, 3 both): over the sequence of touching episodes (steps without
+    contact dropped, repeats merged), the changes from one finger alone to a state with the other
+    (index → thumb or both, thumb → index or both). Both fingers letting go one at a time is no
+    alternation; index, thumb, index is two."""
+    c = np.asarray(contact, dtype=int)
+    c = c[c > 0]
+    if len(c) < 2:
+        return 0
+    c = c[np.r_[True, c[1:] != c[:-1]]]
+    a, b = c[:-1], c[1:]
+    return int(np.sum((a != 3) & (b != a)))
+
+
+FINGER_USE_COLUMNS = ["run", "hand", "object", "size", "shape", "cpg", "seed", *SPLIT_KEYS, "rollout_trial",
+                      *CONTACT_STATES, "alternations", "duration_s", "alternations_per_s"]
+
+
+def _last_rollouts(runs: Runs):
+    """(run info, its last rollout) of every finished run with a non-empty rollout."""
+    r = runs.runs[runs.runs["finished"] & (runs.runs["n_rollouts"] > 0)]
+    for _, info in r.iterrows():
+        ro = runs.rollout(info["run"])
+        if ro is not None and len(ro):
+            yield info, ro
+
+
+def _row_of(info, ro) -> dict:
+    return {**{k: info.get(k) for k in ("run", "hand", "object", "size", "shape", "cpg", "seed", *SPLIT_KEYS)},
+            "rollout_trial": int(ro["rollout_trial"].iloc[0])}
+
+
+def finger_use_data(runs: Runs) -> pd.DataFrame:
+    """Per finished run with a rollout, its last (noise-free) rollout: the fraction of steps in each
+    contact state and ``finger_alternations`` (also per second of the rollout) — who touches the
+    object, and whether index and thumb take turns (the paper's reading of Figs 6, 7, 11, 14)."""
+    rows = []
+    for info, ro in _last_rollouts(runs):
+        if "contact" not in ro.columns:
+            continue
+        c = ro["contact"].to_numpy().astype(int).clip(0, 3)
+        t = rollout_time(ro).astype(float)
+        dt = float(np.median(np.diff(t))) if len(t) > 1 else CONTROL_DT
+        duration = len(c) * dt
+        alt = finger_alternations(c)
+        rows.append({**_row_of(info, ro),
+                     **dict(zip(CONTACT_STATES, np.bincount(c, minlength=4) / len(c))),
+                     "alternations": alt, "duration_s": duration, "alternations_per_s": alt / duration})
+    return pd.DataFrame(rows, columns=FINGER_USE_COLUMNS)
+
+
+SETTLED_FRACTION = 0.5   # the rhythm is read on a rollout's second half: phases lock in ~200 steps (docs/cpg_and_learner.md)
+
+
+def rhythm(out: np.ndarray, t: np.ndarray) -> tuple[float, float, float]:
+    """(centre, amplitude, frequency in Hz) of one CPG output ``out`` (the out vector of Eq. 3, in
+    [0, 1] of the joint's range) sampled at times ``t``. The whole cycles lie between its first and
+    last upward crossing of its mean: frequency = their number over the time between those crossings
+    (interpolated linearly), centre = the mean over them (over all of ``out`` with fewer than two
+    crossings, then frequency NaN: no rhythm); amplitude = half the peak-to-peak."""
+    out, t = np.asarray(out, dtype=float), np.asarray(t, dtype=float)
+    amplitude = float(np.ptp(out) / 2)
+    x = out - np.mean(out)
+    up = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))
+    if len(up) < 2:
+        return float(np.mean(out)), amplitude, float("nan")
+    tc = t[up] + (t[up + 1] - t[up]) * (-x[up]) / (x[up + 1] - x[up])
+    return float(np.mean(out[up[0] + 1:up[-1] + 1])), amplitude, float((len(tc) - 1) / (tc[-1] - tc[0]))
+
+
+JOINT_RHYTHM_COLUMNS = ["run", "hand", "object", "size", "shape", "cpg", "seed", *SPLIT_KEYS, "rollout_trial",
+                        "slot", "label", "centre", "amplitude", "frequency_hz"]
+
+
+def joint_rhythm_data(runs: Runs, settled: float = SETTLED_FRACTION) -> pd.DataFrame:
+    """Per finished run with a rollout × DOF slot: ``rhythm`` of the CPG's out on the last part
+    (``settled``) of the last (noise-free) rollout — what the paper reads off Figs 9 and 13 (the same
+    frequency for every CPG; where each joint's oscillation is centred, as a fraction of its range)."""
+    rows = []
+    for info, ro in _last_rollouts(runs):
+        tail = ro.iloc[int(len(ro) * (1 - settled)):]
+        t = rollout_time(tail).astype(float)
+        for s in SLOTS:
+            if f"out.{s}" in tail.columns:
+                centre, amplitude, freq = rhythm(tail[f"out.{s}"].to_numpy(), t)
+                rows.append({**_row_of(info, ro), "slot": s, "label": slot_label(s, info.get("thumb_opposition")),
+                             "centre": centre, "amplitude": amplitude, "frequency_hz": freq})
+    return pd.DataFrame(rows, columns=JOINT_RHYTHM_COLUMNS)
+
+
+def slot_label(slot, opposition=None) -> str:
+    if slot == "ROT_T" and opposition:
+        return "ROT_T (O_T)" if str(opposition) == "active" else "ROT_T (AA_T)"
+    return slot
+
+
