@@ -24,14 +24,11 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
-
-from cpg_lab.app.outputs import RESULT
 
 from .figures.common import plt, save
 from .selection import band_over_seeds, cpg_label, hand_label, hand_order, slug
@@ -53,7 +50,8 @@ def _subset(runs: Runs, mask) -> Runs:
     ids = set(r["run"])
     t = runs.trials[runs.trials["run"].isin(ids)].reset_index(drop=True)
     return Runs(runs=r, trials=t, skipped=runs.skipped,
-                configs={k: v for k, v in runs.configs.items() if k in ids})
+                configs={k: v for k, v in runs.configs.items() if k in ids},
+                results={k: v for k, v in runs.results.items() if k in ids})
 
 
 def is_curriculum(runs) -> pd.Series:
@@ -79,14 +77,6 @@ def _same(a, b) -> bool:
     except (TypeError, ValueError):
         pass
     return a == b
-
-
-def _result(path) -> dict:
-    try:
-        res = json.loads((Path(path) / RESULT).read_text())
-        return res if isinstance(res, dict) else {}
-    except Exception:
-        return {}
 
 
 def _last_eval(trials: pd.DataFrame) -> tuple[float, dict]:
@@ -128,7 +118,7 @@ def held_out_table(runs: Runs) -> pd.DataFrame:
     rows = []
     for _, e in cur.iterrows():
         sub = runs.trials[runs.trials["run"] == e["run"]]
-        res = _result(e["path"]) if e["finished"] else {}
+        res = runs.results.get(e["run"], {}) if e["finished"] else {}
         by_obj = res.get("final_reward_eval_by_object")
         if isinstance(by_obj, dict) and by_obj:
             eval_trial = float(res.get("trials", e["n_trials"])) - 1
@@ -150,7 +140,7 @@ def held_out_table(runs: Runs) -> pd.DataFrame:
             m = per_object_matches(runs, e, plain)
             if len(m):
                 p = m.iloc[0]
-                pres = _result(p["path"])
+                pres = runs.results.get(p["run"], {})
                 pe = pres.get("final_reward_eval", p.get("result.final_reward_eval", np.nan))
                 row.update(per_object_run=p["run"], n_matches=len(m),
                            per_object_reward_eval=float(pe) if pe is not None else np.nan,

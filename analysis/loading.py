@@ -221,7 +221,8 @@ class Runs:
     runs: pd.DataFrame
     trials: pd.DataFrame
     skipped: list[tuple[str, str]] = field(default_factory=list)
-    configs: dict[str, dict] = field(default_factory=dict, repr=False)
+    configs: dict[str, dict] = field(default_factory=dict, repr=False)   # run → its config, defaults filled
+    results: dict[str, dict] = field(default_factory=dict, repr=False)   # run → its result.json ({} unfinished)
     _rollouts: pd.DataFrame | None = field(default=None, repr=False)
     _rollout_cache: dict = field(default_factory=dict, repr=False)
 
@@ -429,6 +430,7 @@ def load_runs(paths, quiet: bool = False) -> Runs:
     infos = [it[1] for it in read]
     trial_parts = [it[2] for it in read]
     configs = {it[1]["run"]: it[4] for it in read}
+    results = {it[1]["run"]: it[1]["result"] for it in read}
     if not infos:
         raise NoRunsError("no readable run folders under " + ", ".join(map(str, paths))
                           + f" ({len(skipped)} skipped)")
@@ -466,7 +468,7 @@ def load_runs(paths, quiet: bool = False) -> Runs:
             attach[col] = pd.Categorical.from_codes(cat.codes[run_idx], cat.categories)
     trials = pd.concat([pd.DataFrame(attach), trials], axis=1)
 
-    out = Runs(runs=runs, trials=trials, skipped=skipped, configs=configs)
+    out = Runs(runs=runs, trials=trials, skipped=skipped, configs=configs, results=results)
     if not quiet:
         n_unf = int((~runs["finished"]).sum())
         print(f"analysis: {len(runs)} runs, {len(trials)} trials"
