@@ -16,6 +16,8 @@ from PIL import Image
 import analysis
 from conftest import ROOT
 
+pytestmark = pytest.mark.slow  # real runs of run.py / the physics: `pytest -m "not slow"` skips them
+
 
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory):

@@ -14,6 +14,8 @@ import pytest
 
 from conftest import CONF, ROOT, compose_config
 
+pytestmark = pytest.mark.slow  # real runs of run.py / the physics: `pytest -m "not slow"` skips them
+
 RUN = [sys.executable, str(ROOT / "run.py")]
 FAST = ["task.steps=60", "checkpoint_every=5"]
 

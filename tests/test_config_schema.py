@@ -49,6 +49,7 @@ def test_known_keys_and_sweeps_pass():
                         "seed=0,1", "hydra/launcher=joblib", "object.friction=0.3,1.0"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args", [["learner.eta_actr=0.5"], ["+object.hinge_frcition=0.01"]])
 def test_the_app_stops_with_exit_2_before_making_a_folder(tmp_path, args):
     res = subprocess.run([sys.executable, str(ROOT / "run.py"), *args, "trials=1"], cwd=tmp_path,

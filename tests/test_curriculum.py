@@ -11,6 +11,8 @@ from conftest import compose_config
 from cpg_lab.app.experiment import run_experiment
 from cpg_lab.config.errors import ConfigError
 
+pytestmark = pytest.mark.slow  # real runs of run.py / the physics: `pytest -m "not slow"` skips them
+
 SMALL = ["+experiment=across_objects", "trials=12", "task.steps=40", "eval_every=6", "checkpoint_every=5",
          "curriculum.held_out=cube_medium"]
 

@@ -14,6 +14,8 @@ from cpg_lab import records
 from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.sim.simulation import Simulation
 
+pytestmark = pytest.mark.slow  # real runs of run.py / the physics: `pytest -m "not slow"` skips them
+
 
 @pytest.fixture(scope="module")
 def run_folder(tmp_path_factory):

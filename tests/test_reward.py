@@ -13,6 +13,8 @@ from conftest import ROOT, compose_config
 from cpg_lab.app.experiment import Experiment
 from cpg_lab.sim.reward import REWARD_UNITS
 
+pytestmark = pytest.mark.slow  # real runs of run.py / the physics: `pytest -m "not slow"` skips them
+
 SMALL = ["hand=dlr", "object=sphere_large", "cpg=C", "task.steps=150", "trials=8"]
 TRIALS = 8
 
