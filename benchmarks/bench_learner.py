@@ -11,30 +11,23 @@ import sys
 import time
 from pathlib import Path
 
-from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run as a script from anywhere
 
+from cpg_lab.config.compose import compose_config  # noqa: E402
 from cpg_lab.cpg import CPGNetwork  # noqa: E402
 from cpg_lab.learners import build_learner, input_code  # noqa: E402
-
-CONF = Path(__file__).resolve().parents[1] / "conf"
-SLOTS = ("FE_I", "AA_I", "FE_T", "ROT_T")
+from cpg_lab.records import DOF_SLOTS as SLOTS  # noqa: E402
 
 
 def _network(cpg_name: str) -> CPGNetwork:
-    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        cfg = compose(config_name=None, overrides=[f"+cpg={cpg_name}"])
-    return CPGNetwork.from_config(cfg.cpg, SLOTS)
+    return CPGNetwork.from_config(compose_config([f"cpg={cpg_name}"]).cpg, SLOTS)
 
 
 def time_core(cpg_name: str, trials: int = 1000, steps: int = 300, dt: float = 0.01,
               seed: int = 0) -> dict[str, float]:
     """Mean µs per trial of ask, trajectory and tell (and their sum) over `trials` trials."""
     net = _network(cpg_name)
-    learner = build_learner(OmegaConf.load(CONF / "learner" / "actor_critic.yaml"),
-                            net.n_outputs, 10, trials, seed)
+    learner = build_learner(compose_config().learner, net.n_outputs, 10, trials, seed)
     x = input_code(0.028, "sphere", 0.036)
     t_ask = t_traj = t_tell = 0.0
     clock = time.perf_counter
@@ -77,7 +70,6 @@ def main() -> None:
 def physics_ms_per_trial(hand: str, trials: int = 10) -> float:
     """ms of Simulation.run_trial on a CPG-like trajectory (the denominator of the core's share)."""
     from bench_physics import trajectories
-    from cpg_lab.config.compose import compose_config
     from cpg_lab.sim.simulation import Simulation
     sim = Simulation(compose_config([f"hand={hand}"]))
     q_des = [sim.hand.out_to_q_des(o) for o in trajectories(trials, sim.steps)]

@@ -140,6 +140,7 @@ def test_bad_inputs(tmp_path, capsys):
         analysis.load_runs(empty, quiet=True)
 
 
+@pytest.mark.slow
 def test_cli_no_runs_exits_nonzero(tmp_path):
     p = subprocess.run([sys.executable, "-m", "analysis", str(tmp_path)], cwd=ROOT,
                        capture_output=True, text=True)
@@ -391,6 +392,7 @@ def test_detail_figures_all_paper_none():
         detail_figures(runs_df, "icub", "some")
 
 
+@pytest.mark.slow
 def test_draw_all_paper_figures_only(small, tmp_path):
     r = analysis.load_runs(small, quiet=True)
     with pytest.raises(ValueError, match="details must be one of"):
@@ -413,6 +415,7 @@ def test_draw_all_paper_figures_only(small, tmp_path):
 
 # --- draw_all, CLI ----------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_draw_all_writes_every_figure(small, tmp_path, capsys):
     r = analysis.load_runs(small, quiet=True)
     done = analysis.draw_all(r, tmp_path / "figs", window=5, gif=False)
@@ -431,6 +434,7 @@ def test_draw_all_writes_every_figure(small, tmp_path, capsys):
     assert "wrote" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_cli_several_paths_into_out(small, tmp_path):
     out = tmp_path / "report"
     p = subprocess.run([sys.executable, "-m", "analysis", str(small / "dlr"), str(small / "single"),
@@ -479,6 +483,7 @@ def test_gif_with_a_stand_in_renderer(small, tmp_path, monkeypatch):
     assert [c[1] for c in calls] == pytest.approx(ro["object_angle"].to_numpy()[::10].tolist())
 
 
+@pytest.mark.slow
 def test_gif_skipped_with_one_line(small, tmp_path, monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "cpg_lab.sim.simulation", None)     # import fails
     r = analysis.load_runs(small / "single", quiet=True)
@@ -506,6 +511,7 @@ def test_gif_with_the_real_renderer(tmp_path):
 
 # --- the notebook -----------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_notebook_executes_headless(tmp_path, monkeypatch):
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")

@@ -120,6 +120,7 @@ def test_learner_figure_colour_by_learner_style_by_cpg(lr_runs):
     plt.close(fig)
 
 
+@pytest.mark.slow
 def test_learners_csv_reuses_the_final_reward_table_at_equal_trials(lr_runs, tmp_path):
     t = fl.learner_table(lr_runs)
     assert list(t.columns) == fl.CSV_COLUMNS and len(t) == 2 * 2 * 3
@@ -341,6 +342,7 @@ def test_across_objects_figures_draw_their_data(cur_runs):
     plt.close(fig)
 
 
+@pytest.mark.slow
 def test_draw_all_hooks_across_objects_only_with_curriculum_runs(cur_runs, lr_runs, tmp_path):
     done = analysis.draw_all(cur_runs, tmp_path / "a", window=3, gif=False, details=False,
                              formats=("png",), quiet=True)
@@ -361,6 +363,7 @@ def test_draw_all_hooks_across_objects_only_with_curriculum_runs(cur_runs, lr_ru
 SMALL = ["trials=12", "task.steps=40", "eval_every=6", "checkpoint_every=6"]
 
 
+@pytest.mark.slow
 def test_real_curriculum_run_against_a_real_per_object_run(tmp_path):
     from conftest import compose_config
     from cpg_lab.app.experiment import run_experiment

@@ -138,6 +138,7 @@ def ablation_runs(tmp_path_factory):
     return analysis.load_runs(root, quiet=True)
 
 
+@pytest.mark.slow
 def test_draw_all_writes_the_claims_per_ablation_level(ablation_runs, tmp_path):
     done = analysis.draw_all(ablation_runs, tmp_path, window=1, gif=False, details=False, quiet=True)
     c = done["claims"]["data"]

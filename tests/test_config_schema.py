@@ -21,7 +21,7 @@ GROUPS = {
     "hand.thumb": ("hand.thumb.oposition", "opposition, fixed_opposition_deg", []),
     "object": ("object.hinge_frcition", "name, shape, size", []),
     "controller": ("controller.gain_scal", "name, control_dt, gain_scale", []),
-    "task": ("task.step", "direction, reward_scale", []),
+    "task": ("task.step", "direction, ", []),
     "curriculum": ("curriculum.held", "objects, held_out", []),
     "paths": ("paths.output", "root_dir, output_dir", []),
     "cpg": ("cpg.initial_phse", "name, selector, shared_frequency", []),

@@ -179,6 +179,7 @@ def test_pooled_rows_average_over_objects_and_cpgs(table):
     assert c["mean"] == pytest.approx(np.mean([truth(*v, 1.0, "active") for v in BLOCKS.values()]))
 
 
+@pytest.mark.slow
 def test_welch_interaction_ci_covers_at_95_percent():
     """Unequal variances and n: the interaction's Welch CI covers the truth ~95% of the time."""
     rng = np.random.default_rng(7)
@@ -248,6 +249,7 @@ def test_scale_labels_generic_for_other_values():
 
 # --- draw_all ---------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_draw_all_writes_the_factorial(fact_runs, tmp_path):
     done = analysis.draw_all(fact_runs, tmp_path, gif=False, details=False, quiet=True)
     assert {"factorial_table", "factorial_icub"} <= set(done)
@@ -263,6 +265,7 @@ def test_draw_all_writes_the_factorial(fact_runs, tmp_path):
     assert "| pooled | all |" in md and "1 unfinished" in md and "Welch" in md
 
 
+@pytest.mark.slow
 def test_draw_all_draws_no_factorial_for_an_ordinary_sweep(tmp_path):
     # iCub (active) and DLR (fixed), both at scale 1: opposition varies only across hands
     syn.write_sweep(tmp_path / "sweep", hands=("icub", "dlr"), shapes=("sphere",), sizes=("small",),
@@ -277,6 +280,7 @@ def test_draw_all_draws_no_factorial_for_an_ordinary_sweep(tmp_path):
     assert not list((tmp_path / "figs").glob("factorial*"))
 
 
+@pytest.mark.slow
 def test_the_experiment_run_small_for_real_feeds_the_factorial(tmp_path):
     """+experiment=opposition_vs_size through run.py and the real physics (one object, CPG, seed; a few
     short trials): four runs, one per cell, whose final rewards the factorial's cells and effects are."""

@@ -70,6 +70,7 @@ def iterate(law, omega0, n):
     return np.array(out)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("hand", HANDS)
 def test_free_hinge_keeps_its_speed(configs, hand):
     cfgs, steps = configs

@@ -25,6 +25,7 @@ def sine(freq=1.0, slots=range(4), phase=0.0):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("hand", HANDS)
 def test_random_trajectories_stay_stable_and_in_range(make_sim, hand):
     """Uniform random targets every 10 ms over each DOF's whole range: the hardest input there is."""
