@@ -26,6 +26,8 @@ from cpg_lab.app.outputs import (CHECKPOINT, LEGACY_CHECKPOINT, TRIALS, RunFolde
                                  read_checkpoint_bytes, to_plain)
 from cpg_lab.learners import build_learner, input_code
 
+pytestmark = pytest.mark.slow  # real runs of run.py, signals, launchers: `pytest -m "not slow"` skips them
+
 RUN = [sys.executable, str(ROOT / "run.py")]
 CONVERTER = ROOT / "scripts" / "convert_checkpoint.py"
 LONG = ["trials=80", "task.steps=40", "checkpoint_every=5", "cpg=C"]   # a few seconds: time to interrupt it
