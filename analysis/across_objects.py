@@ -1,4 +1,4 @@
-"""Learning across objects (issue 7, part 3): one network trained on several objects
+"""Learning across objects (docs/analysis.md): one network trained on several objects
 (``+experiment=across_objects``), one object held out, against per-object training.
 
     t = held_out_table(runs)          # a row per curriculum run (+ the matching per-object run)
@@ -24,16 +24,14 @@
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from cpg_lab.app.outputs import RESULT
-
-from .figures.common import band_over_seeds, cpg_label, hand_label, plt, save, slug
+from .figures.common import plt, save
+from .selection import band_over_seeds, cpg_label, hand_label, hand_order, slug
 from .loading import SPLIT_KEYS, Runs, cpg_sort_key, split_groups, split_label
 
 MATCH_SECTIONS = ("hand", "cpg", "learner", "controller", "task")
@@ -52,7 +50,8 @@ def _subset(runs: Runs, mask) -> Runs:
     ids = set(r["run"])
     t = runs.trials[runs.trials["run"].isin(ids)].reset_index(drop=True)
     return Runs(runs=r, trials=t, skipped=runs.skipped,
-                configs={k: v for k, v in runs.configs.items() if k in ids})
+                configs={k: v for k, v in runs.configs.items() if k in ids},
+                results={k: v for k, v in runs.results.items() if k in ids})
 
 
 def is_curriculum(runs) -> pd.Series:
@@ -78,14 +77,6 @@ def _same(a, b) -> bool:
     except (TypeError, ValueError):
         pass
     return a == b
-
-
-def _result(path) -> dict:
-    try:
-        res = json.loads((Path(path) / RESULT).read_text())
-        return res if isinstance(res, dict) else {}
-    except Exception:
-        return {}
 
 
 def _last_eval(trials: pd.DataFrame) -> tuple[float, dict]:
@@ -127,7 +118,7 @@ def held_out_table(runs: Runs) -> pd.DataFrame:
     rows = []
     for _, e in cur.iterrows():
         sub = runs.trials[runs.trials["run"] == e["run"]]
-        res = _result(e["path"]) if e["finished"] else {}
+        res = runs.results.get(e["run"], {}) if e["finished"] else {}
         by_obj = res.get("final_reward_eval_by_object")
         if isinstance(by_obj, dict) and by_obj:
             eval_trial = float(res.get("trials", e["n_trials"])) - 1
@@ -149,7 +140,7 @@ def held_out_table(runs: Runs) -> pd.DataFrame:
             m = per_object_matches(runs, e, plain)
             if len(m):
                 p = m.iloc[0]
-                pres = _result(p["path"])
+                pres = runs.results.get(p["run"], {})
                 pe = pres.get("final_reward_eval", p.get("result.final_reward_eval", np.nan))
                 row.update(per_object_run=p["run"], n_matches=len(m),
                            per_object_reward_eval=float(pe) if pe is not None else np.nan,
@@ -186,7 +177,7 @@ def held_out_summary(table: pd.DataFrame) -> pd.DataFrame:
                              ("gap", "gap", matched)):
             row[f"{name}_mean"], row[f"{name}_std"] = _ms(d[col])
         rows.append(row)
-    rows.sort(key=lambda e: (str(e["hand"]).lower() != "icub", str(e["hand"]), cpg_sort_key(e["cpg"]),
+    rows.sort(key=lambda e: (*hand_order(e["hand"]), cpg_sort_key(e["cpg"]),
                              str(e["learner"]), str(e["held_out"])))
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 

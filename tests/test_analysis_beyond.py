@@ -28,7 +28,9 @@ from analysis import across_objects as ao  # noqa: E402
 from analysis import tables  # noqa: E402
 from analysis.figures import learners as fl  # noqa: E402
 from analysis.figures import rewards  # noqa: E402
-from analysis.figures.common import moving_average, plt  # noqa: E402
+from analysis.figures.final_reward import plot_final_reward_heatmap  # noqa: E402
+from analysis.figures.common import plt  # noqa: E402
+from analysis.selection import moving_average  # noqa: E402
 
 # --- several learners -------------------------------------------------------------------------
 
@@ -118,6 +120,7 @@ def test_learner_figure_colour_by_learner_style_by_cpg(lr_runs):
     plt.close(fig)
 
 
+@pytest.mark.slow
 def test_learners_csv_reuses_the_final_reward_table_at_equal_trials(lr_runs, tmp_path):
     t = fl.learner_table(lr_runs)
     assert list(t.columns) == fl.CSV_COLUMNS and len(t) == 2 * 2 * 3
@@ -150,7 +153,7 @@ def test_final_reward_table_and_curves_split_by_learner(lr_runs):
     heads = [ln for ln in md.splitlines() if ln.startswith("### ")]
     assert heads == ["### iCub — actor_critic (paper's Table 3)", "### iCub — cma_es (paper's Table 3)",
                      "### iCub — random_search (paper's Table 3)"]
-    fig = tables.plot_final_reward_heatmap(t, "icub")
+    fig = plot_final_reward_heatmap(t, "icub")
     assert [x.get_text() for x in fig.axes[0].get_yticklabels()][:3] == [
         "small sphere · actor_critic", "small sphere · cma_es", "small sphere · random_search"]
     assert sum(p.get_label() == "best" for p in fig.axes[0].patches) == 6
@@ -339,6 +342,7 @@ def test_across_objects_figures_draw_their_data(cur_runs):
     plt.close(fig)
 
 
+@pytest.mark.slow
 def test_draw_all_hooks_across_objects_only_with_curriculum_runs(cur_runs, lr_runs, tmp_path):
     done = analysis.draw_all(cur_runs, tmp_path / "a", window=3, gif=False, details=False,
                              formats=("png",), quiet=True)
@@ -359,6 +363,7 @@ def test_draw_all_hooks_across_objects_only_with_curriculum_runs(cur_runs, lr_ru
 SMALL = ["trials=12", "task.steps=40", "eval_every=6", "checkpoint_every=6"]
 
 
+@pytest.mark.slow
 def test_real_curriculum_run_against_a_real_per_object_run(tmp_path):
     from conftest import compose_config
     from cpg_lab.app.experiment import run_experiment

@@ -14,6 +14,8 @@ import pytest
 
 from conftest import CONF, ROOT, compose_config
 
+pytestmark = pytest.mark.slow  # real runs of run.py / the physics: `pytest -m "not slow"` skips them
+
 RUN = [sys.executable, str(ROOT / "run.py")]
 FAST = ["task.steps=60", "checkpoint_every=5"]
 
@@ -180,8 +182,9 @@ def finished(tmp_path):
     (["cpg=X"], ["Could not find 'cpg/X'", "H"]),
     (["object.size=-1"], ["error: object.size=-1"]),
     (["trials=0"], ["error: trials=0: must be ≥ 1"]),
-    (["no_such_key=1"], ["Could not override 'no_such_key'", "not in 'RunConfig'"]),
-    (["hand.no_such_key=1"], ["Could not override 'hand.no_such_key'"]),
+    (["no_such_key=1"], ["error: no_such_key: no such key (allowed here: hand, object,"]),
+    (["hand.no_such_key=1"], ["error: hand.no_such_key: no such key (allowed here: name, urdf,"]),
+    (["+learner.eta_actr=0.5"], ["error: learner.eta_actr: no such key (allowed here: name, eta_actor,"]),
     (["object.size=big"], ["object.size", "could not be converted"]),
     (["learner.eta_actor=0"], ["error: learner.eta_actor"]),
     (["hand.substeps=1", "controller.armature_factor=1", "controller.gain_scale=1.0"],
