@@ -88,12 +88,14 @@ def report(trials: pd.DataFrame) -> str:
                                         worst_median_coast=("median_coast", "max"))
     friction, why = choose(cells)
     units = reward_unit(trials, friction)
-    unit = units.loc[units.log_ratio.idxmin(), "unit"]
+    unit = units.loc[units.log_ratio.idxmin(), "unit"] if units.log_ratio.notna().any() else \
+        f"not chosen: no trials of the calibration cell {'/'.join(CALIBRATION_CELL)} here"
     lines = [f"{len(trials)} index-rhythm trials, {cells[['hand', 'object']].drop_duplicates().shape[0]} cells",
              "", per.round(3).to_string(), "",
              cells[cells.friction == friction].round(3).to_string(index=False), "",
              f"friction {friction:g} N·m ({why})", "", units.round(3).to_string(index=False), "",
-             f"reward unit {unit} (the calibration cell {'/'.join(CALIBRATION_CELL)}, target {PAPER_SCALE:.2f})"]
+             f"reward unit {unit} (the calibration cell {'/'.join(CALIBRATION_CELL)}, target {PAPER_SCALE:.2f})",
+             "(a choice needs every cell of both hands: the rule is over all 18)"]
     return "\n".join(lines)
 
 
