@@ -36,11 +36,15 @@ PAPER_SCALE = math.sqrt(3.98 * 5.68)  # geometric middle of the paper's end-of-l
 
 def run(hands, frictions, samples: int, seed: int, out: Path) -> pd.DataFrame:
     """Every cell at every friction; each cell's trials appended to `out` as it finishes, so that a
-    stopped calibration keeps what it did (a cell's numbers do not depend on the others')."""
-    frames = []
+    stopped calibration keeps what it did and the same command goes on from there (a cell's numbers do
+    not depend on the others')."""
+    frames = [pd.read_csv(out)] if out.exists() else []
+    done = set(map(tuple, frames[0][["friction", "hand", "object"]].drop_duplicates().values)) if frames else set()
     for friction in frictions:
         for hand in hands:
             for obj in OBJECTS:
+                if (friction, hand, obj) in done:  # a cell an earlier, stopped calibration finished
+                    continue
                 df = finger_probe.probe(hand, obj, samples, top=0, added=0, seed=seed,
                                         overrides=[f"object.hinge_friction={friction}"], conditions=("index",))
                 frames.append(df.assign(friction=friction))
@@ -114,7 +118,6 @@ def main(argv=None) -> int:
         a.out.mkdir(parents=True, exist_ok=True)
         name = "_".join(a.hands) + ("" if a.frictions == list(FRICTIONS) else "_" + "_".join(f"{f:g}" for f in a.frictions))
         out = a.out / f"trials_{name}.csv"
-        out.unlink(missing_ok=True)
         trials = run(a.hands, a.frictions, a.samples, a.seed, out)
     print(report(trials))
     return 0
