@@ -7,6 +7,7 @@ defaults:
   - cpg: H
   - learner: actor_critic
   - controller: pd
+  - physics: pybullet  # after hand and controller: conf/physics/mujoco.yaml sets their PyBullet-only keys
   - paths: default
   - hydra: default
   - _self_

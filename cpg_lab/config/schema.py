@@ -105,6 +105,25 @@ class TaskConfig:
 
 
 @dataclass
+class PhysicsConfig:
+    """The engine (conf/physics/): `pybullet` (the default) or `mujoco`. The other keys are MuJoCo's own
+    (conf/physics/mujoco.yaml says why each has its value); under PyBullet they stay None, and a value
+    given there is refused (cpg_lab/sim/engines.py)."""
+    engine: str = "pybullet"
+    timestep: Optional[float] = None  # s, MuJoCo's physics step (a divisor of controller.control_dt)
+    integrator: Optional[str] = None  # Euler | implicit | implicitfast | RK4
+    solver: Optional[str] = None  # Newton | CG | PGS
+    iterations: Optional[int] = None  # constraint solver iterations
+    ls_iterations: Optional[int] = None  # line-search iterations
+    tolerance: Optional[float] = None  # solver tolerance
+    cone: Optional[str] = None  # pyramidal | elliptic friction cone
+    impratio: Optional[float] = None  # frictional-to-normal impedance ratio
+    solref: Optional[list[float]] = None  # contact [time constant s, damping ratio]
+    solimp: Optional[list[float]] = None  # contact impedance [d0, dwidth, width m, midpoint, power]
+    equality_solref: Optional[list[float]] = None  # couplings and held joints, [time constant s, damping ratio]
+
+
+@dataclass
 class CurriculumConfig:
     """Learning across objects: one network trained on several (docs/app.md). Empty: cfg.object only."""
     objects: dict[str, ObjectConfig] = field(default_factory=dict)  # name → object; trials draw uniformly
@@ -232,6 +251,7 @@ class RunConfig:
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
     curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
+    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     cpg: Any = MISSING  # a CpgConfig (typed where used: its experts differ per CPG)
     learner: Any = MISSING  # one of LEARNER_SCHEMAS, by its name
     paths: PathsConfig = field(default_factory=PathsConfig)

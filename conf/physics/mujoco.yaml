@@ -1,0 +1,34 @@
+# @package _global_
+# MuJoCo (docs/physics.md, "MuJoCo"): the same URDFs, hand, object and controller values as PyBullet;
+# below only what has no one-to-one meaning in PyBullet, each with its reason.
+physics:
+  engine: mujoco
+  # The largest step at which tracking, the blocked finger's torque balance and the coupling
+  # tolerances of tests/test_engines.py hold on both hands (docs/physics.md gives the measurements).
+  timestep: 0.005
+  # Eq 13's −Kd q̇ and the joints' damping integrated implicitly (velocity derivatives of the
+  # actuators and passive forces; Coriolis terms left explicit), which is what lets the step be large.
+  integrator: implicitfast
+  solver: Newton          # MuJoCo's default: converges in a few iterations on a model this small
+  iterations: 50          # an upper bound; Newton stops at `tolerance` long before it on these scenes
+  ls_iterations: 50
+  tolerance: 1.0e-8       # MuJoCo's default
+  # Coulomb's cone, as PyBullet's friction model approximates it; the normal force of a contact is then
+  # one solver variable (the rollout's force.index / force.thumb).
+  cone: elliptic
+  impratio: 1.0           # MuJoCo's default: friction as soft as the normal direction
+  # Contact softness: MuJoCo's default time constant and damping ratio (a contact behaves as a critically
+  # damped spring of 20 ms, ≥ 2 steps as MuJoCo requires), and its default impedance. PyBullet's contacts
+  # are hard with an ERP instead; there is no one-to-one translation.
+  solref: [0.02, 1.0]
+  solimp: [0.9, 0.95, 0.001, 0.5, 2.0]
+  # The coupled distal joints and the held joints are equality constraints; a 10 ms time constant (two
+  # steps, the stiffest MuJoCo allows at this step) keeps them within the tolerances PyBullet's gear
+  # and position motors reach.
+  equality_solref: [0.01, 1.0]
+# PyBullet's own step and solver: not used by MuJoCo, so set to 0 here, and a value given under
+# physics=mujoco is refused (cpg_lab/sim/engines.py).
+hand:
+  substeps: 0
+controller:
+  solver_iterations: 0

@@ -1,0 +1,298 @@
+"""The simulation on MuJoCo: the same hand (the URDF scaled by cpg_lab/sim/hand.py), object, PD law and
+records as cpg_lab/sim/simulation.py, stepped by MuJoCo (docs/physics.md, "MuJoCo").
+
+What the two engines share is read from one place: the hand's DOFs, start pose, couplings, held joints,
+finger links and the object's placement come from cpg_lab.sim.hand.Hand and cpg_lab.sim.objects, loaded
+once into a PyBullet scene that is never stepped; that scene also checks the placement (one line, as on
+PyBullet) and draws `render_pose`, so both engines' pictures come from the same renderer.
+
+Eq 13 becomes one position actuator per DOF, force = Kp (q_des − q) − Kd q̇ (the controller's gain
+reading, docs/physics.md), with g(q) as MuJoCo's gravity compensation of the hand's bodies; the
+implicitfast integrator takes the −Kd q̇ term implicitly. Coupled joints and held joints are joint
+equality constraints, the object's hinge a MuJoCo hinge with `damping` (object.hinge_damping) and
+`frictionloss` (object.hinge_friction, a Coulomb torque in N·m).
+"""
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+from omegaconf import OmegaConf
+
+from cpg_lab.config.errors import ConfigError, PhysicsDiverged
+from cpg_lab.sim.hand import DOF_SLOTS, scaled_urdf, urdf_path
+from cpg_lab.sim.objects import object_mass_and_inertia
+from cpg_lab.sim.simulation import Simulation, TrialRecord
+
+# Collision bits: the hand touches the object (and a test's walls), never itself (as on PyBullet).
+HAND_BITS = dict(contype=1, conaffinity=2)
+OBJECT_BITS = dict(contype=2, conaffinity=1)
+FINGER_CODE = {"index": 1, "thumb": 2}
+
+
+def hinge_friction(obj_cfg) -> float:
+    """object.hinge_friction (N·m, Coulomb), 0 where the config has no such key."""
+    return float(OmegaConf.select(obj_cfg, "hinge_friction", default=0.0) or 0.0)
+
+
+def pybullet_scene_config(cfg):
+    """The run config with PyBullet's step and solver set (to 1): the scene is loaded, never stepped."""
+    scene = cfg.copy()
+    scene.hand.substeps = 1
+    scene.controller.solver_iterations = 1
+    return scene
+
+
+def joint_axis_inertia(model, data, joint: int) -> float:
+    """The rotational inertia about `joint`'s axis of the links it moves, each about its own centre of
+    mass (the part PyBullet multiplies by controller.armature_factor), in the current pose."""
+    axis = data.xaxis[joint]
+    root = model.jnt_bodyid[joint]
+    total = 0.0
+    for body in range(model.nbody):
+        b = body
+        while b > root:
+            b = model.body_parentid[b]
+        if b != root:
+            continue
+        rot = data.ximat[body].reshape(3, 3)
+        local = rot.T @ axis
+        total += float(np.dot(local**2, model.body_inertia[body]))
+    return total
+
+
+class MujocoSimulation:
+    """Built from the composed run config (hand, object, controller, task and physics nodes)."""
+
+    def __init__(self, cfg):
+        ctrl, hand_cfg, phys = cfg.controller, cfg.hand, cfg.physics
+        if not phys.timestep > 0 or not math.isclose(ctrl.control_dt / phys.timestep,
+                                                     round(ctrl.control_dt / phys.timestep), rel_tol=1e-9):
+            raise ConfigError(f"physics.timestep={phys.timestep}: must be > 0 and divide "
+                              f"controller.control_dt={ctrl.control_dt}")
+        for key, options in (("integrator", mujoco.mjtIntegrator), ("solver", mujoco.mjtSolver),
+                             ("cone", mujoco.mjtCone)):
+            names = [n.split("_", 1)[1] for n in options.__members__]
+            if str(phys[key]).upper() not in names:
+                raise ConfigError(f"physics.{key}={phys[key]!r}: use one of {', '.join(n.lower() for n in names)}")
+        if hinge_friction(cfg.object) < 0:
+            raise ConfigError(f"object.hinge_friction={hinge_friction(cfg.object)}: must be ≥ 0 (N·m)")
+        self.cfg = cfg
+        self.scene = Simulation(pybullet_scene_config(cfg))  # validates hand, object and placement
+        self.hand, self.object = self.scene.hand, self.scene.object
+        self.steps = int(cfg.task.steps)
+        self.substeps = int(round(ctrl.control_dt / phys.timestep))
+        self.physics_dt = float(phys.timestep)
+        self.max_velocity = float(ctrl.max_joint_velocity)
+        self.max_excursion = math.radians(ctrl.max_range_excursion_deg)
+        self.kp = np.array([d.kp for d in self.hand.dofs]) * ctrl.gain_scale
+        self.kd = np.array([d.kd for d in self.hand.dofs]) * ctrl.gain_scale
+        self.spec = self._spec()
+        self.model = self._compile()
+        self.data = mujoco.MjData(self.model)
+        self._index()
+        self.reset()
+
+    # -- the model ----------------------------------------------------------------------------
+    def _names(self) -> dict[int, str]:
+        return {j: n for n, j in self.hand.joint_index.items()}
+
+    def _spec(self) -> mujoco.MjSpec:
+        cfg, hand = self.cfg, self.hand
+        hand_cfg, ctrl, phys = cfg.hand, cfg.controller, cfg.physics
+        tree = scaled_urdf(urdf_path(hand_cfg), float(hand_cfg.scale), bool(hand_cfg.scale_mass))
+        spec = mujoco.MjSpec.from_string(ET.tostring(tree.getroot(), encoding="unicode"))
+        opt = spec.option
+        opt.timestep = float(phys.timestep)
+        opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{str(phys.integrator).upper()}")
+        opt.solver = getattr(mujoco.mjtSolver, f"mjSOL_{str(phys.solver).upper()}")
+        opt.cone = getattr(mujoco.mjtCone, f"mjCONE_{str(phys.cone).upper()}")
+        opt.iterations, opt.ls_iterations = int(phys.iterations), int(phys.ls_iterations)
+        opt.tolerance, opt.impratio = float(phys.tolerance), float(phys.impratio)
+        opt.gravity = list(ctrl.gravity)
+        names = self._names()
+        for geom in spec.geoms:
+            geom.contype, geom.conaffinity = HAND_BITS["contype"], HAND_BITS["conaffinity"]
+            geom.friction = [float(hand_cfg.friction), 0.0, 0.0]
+            geom.solref, geom.solimp = list(phys.solref), list(phys.solimp)
+        for body in spec.bodies[1:]:  # every hand body (the first is the world)
+            body.gravcomp = 1.0 if ctrl.gravity_compensation else 0.0
+        for finger in ("index", "thumb"):
+            spec.body(hand_cfg.tips[finger]).add_site(name=f"tip.{finger}")
+        for dof, j in zip(hand.dofs, hand.dof_joints):
+            kp, kd = float(dof.kp * ctrl.gain_scale), float(dof.kd * ctrl.gain_scale)
+            spec.add_actuator(name=dof.slot, trntype=mujoco.mjtTrn.mjTRN_JOINT, target=dof.joint,
+                              gaintype=mujoco.mjtGain.mjGAIN_FIXED, gainprm=[kp] + [0] * 9,
+                              biastype=mujoco.mjtBias.mjBIAS_AFFINE, biasprm=[0, -kp, -kd] + [0] * 7)
+        for slave, master, ratio in hand.couplings:
+            spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=names[slave], name2=names[master],
+                              data=[0.0, ratio] + [0.0] * 10, solref=list(phys.equality_solref))
+        for j in hand.held:
+            spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=names[j],
+                              data=[hand.start[j]] + [0.0] * 11, solref=list(phys.equality_solref))
+        self._add_object(spec)
+        return spec
+
+    def _add_object(self, spec: mujoco.MjSpec) -> None:
+        obj_cfg, hand_cfg = self.cfg.object, self.cfg.hand
+        s = float(obj_cfg.size)
+        h = float(obj_cfg.height) if obj_cfg.height is not None else 2 * s
+        mass, inertia = object_mass_and_inertia(obj_cfg)
+        body = spec.worldbody.add_body(name="object", pos=self.object.position.tolist(), mass=mass,
+                                       inertia=inertia.tolist(), explicitinertial=True)
+        body.add_joint(name="hinge", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
+                       damping=float(obj_cfg.hinge_damping), frictionloss=hinge_friction(obj_cfg))
+        kind, size = {"sphere": (mujoco.mjtGeom.mjGEOM_SPHERE, [s, 0, 0]),
+                      "cylinder": (mujoco.mjtGeom.mjGEOM_CYLINDER, [s, h / 2, 0]),
+                      "cube": (mujoco.mjtGeom.mjGEOM_BOX, [s / 2] * 3)}[obj_cfg.shape]
+        # The higher priority makes a contact's friction the object's: PyBullet multiplies the two.
+        body.add_geom(name="object", type=kind, size=size, priority=1, **OBJECT_BITS,
+                      friction=[float(obj_cfg.friction) * float(hand_cfg.friction), 0.0, 0.0],
+                      solref=list(self.cfg.physics.solref), solimp=list(self.cfg.physics.solimp),
+                      mass=0.0, density=0.0)
+
+    def _compile(self) -> mujoco.MjModel:
+        """Compiled twice: once to measure each joint's inertia at the start pose, then with armature
+        = (controller.armature_factor − 1) × that inertia, so that the joint-space inertia at the start
+        pose is PyBullet's (whose links' inertias are × armature_factor; docs/physics.md, "MuJoCo")."""
+        model = self.spec.compile()
+        data = mujoco.MjData(model)
+        data.qpos[:] = self._start_qpos(model)
+        mujoco.mj_kinematics(model, data)
+        factor = float(self.cfg.controller.armature_factor) - 1.0
+        names = self._names()
+        for j in self.hand.movable:
+            jid = model.joint(names[j]).id
+            self.spec.joint(names[j]).armature = factor * joint_axis_inertia(model, data, jid)
+        return self.spec.compile()
+
+    def _start_qpos(self, model) -> np.ndarray:
+        hand, names = self.hand, self._names()
+        qpos = np.zeros(model.nq)
+        for j in hand.movable:
+            qpos[model.joint(names[j]).qposadr[0]] = hand.start[j]
+        for slave, master, ratio in hand.couplings:
+            qpos[model.joint(names[slave]).qposadr[0]] = ratio * hand.start[master]
+        return qpos
+
+    def _index(self) -> None:
+        m, hand, names = self.model, self.hand, self._names()
+        self._dof_qpos = np.array([m.joint(d.joint).qposadr[0] for d in hand.dofs])
+        self._dof_qvel = np.array([m.joint(d.joint).dofadr[0] for d in hand.dofs])
+        self._movable_qpos = np.array([m.joint(names[j]).qposadr[0] for j in hand.movable])
+        self._hinge_qpos = m.joint("hinge").qposadr[0]
+        self._tip_sites = np.array([m.site(f"tip.{f}").id for f in ("index", "thumb")])
+        self._object_geom = m.geom("object").id
+        link_finger = {link: FINGER_CODE[f] for f, links in self.cfg.hand.finger_links.items() for link in links
+                       if f in FINGER_CODE}
+        body_finger = np.zeros(m.nbody, dtype=np.int64)
+        for b in range(m.nbody):
+            body_finger[b] = link_finger.get(m.body(b).name, 0)
+        self._geom_finger = body_finger[m.geom_bodyid]  # 0: no finger (palm, middle finger, object)
+        self._qpos0 = self._start_qpos(m)
+
+    # -- state --------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to the start state exactly (mj_resetData clears warm starts and contacts too)."""
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[:] = self._qpos0
+        mujoco.mj_forward(m, d)
+
+    def object_angle(self) -> float:
+        """The hinge angle, unwrapped (a MuJoCo hinge keeps counting past 2π)."""
+        return float(self.data.qpos[self._hinge_qpos])
+
+    def contact_normal_forces(self) -> tuple[float, float]:
+        """Summed normal force of the object's contacts with the index and with the thumb (N)."""
+        d = self.data
+        n = d.ncon
+        if n == 0:
+            return 0.0, 0.0
+        contact = d.contact
+        geoms = contact.geom[:n]
+        obj = self._object_geom
+        other = np.where(geoms[:, 0] == obj, geoms[:, 1], geoms[:, 0])
+        touching = (geoms[:, 0] == obj) | (geoms[:, 1] == obj)
+        adr = contact.efc_address[:n]
+        if self.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC:
+            normal = np.where(adr >= 0, d.efc_force[np.maximum(adr, 0)], 0.0)
+        else:  # a pyramid's edges each carry part of the normal force: their sum is it
+            dims = contact.dim[:n]
+            normal = np.array([d.efc_force[a:a + 2 * (k - 1)].sum() if a >= 0 else 0.0 for a, k in zip(adr, dims)])
+        finger = np.where(touching, self._geom_finger[other], 0)
+        return float(normal[finger == 1].sum()), float(normal[finger == 2].sum())
+
+    # -- one trial ----------------------------------------------------------------------------
+    def run_trial(self, q_des: np.ndarray, record_joints: bool = False) -> TrialRecord:
+        """Reset, then track `q_des` (steps × 4, rad, slot order): the actuators' targets are set once per
+        control step and MuJoCo takes `substeps` steps of physics.timestep. Row k of the record is the
+        state after control step k; `extra['joints']` as on PyBullet."""
+        q_des = np.asarray(q_des, dtype=float)
+        if q_des.shape != (self.steps, len(DOF_SLOTS)):
+            raise ValueError(f"q_des has shape {q_des.shape}; expected ({self.steps}, {len(DOF_SLOTS)})")
+        if not np.all(np.isfinite(q_des)):
+            raise ValueError("q_des holds NaN or inf: check the CPG parameters")
+        self.reset()
+        m, d = self.model, self.data
+        steps, substeps = self.steps, self.substeps
+        qpos_idx, qvel_idx, hinge, sites = self._dof_qpos, self._dof_qvel, self._hinge_qpos, self._tip_sites
+        lo = self.hand.q_min - self.max_excursion
+        hi = self.hand.q_max + self.max_excursion
+        v_max = self.max_velocity
+        qs, torques = np.empty((steps, 4)), np.empty((steps, 4))
+        tips, forces, angles = np.empty((steps, 2, 3)), np.empty((steps, 2)), np.empty(steps)
+        joints = np.empty((steps, len(self._movable_qpos))) if record_joints else None
+        comp = bool(self.cfg.controller.gravity_compensation)
+        bad_qacc = mujoco.mjtWarning.mjWARN_BADQACC
+        angle0 = float(d.qpos[hinge])
+        step_physics, qpos, qvel, ctrl = mujoco.mj_step, d.qpos, d.qvel, d.ctrl
+        for step in range(steps):
+            ctrl[:] = q_des[step]
+            step_physics(m, d, substeps)
+            q, qd, angle = qpos[qpos_idx], qvel[qvel_idx], qpos[hinge]
+            if d.warning[bad_qacc].number or not (np.all((lo <= q) & (q <= hi) & (np.abs(qd) <= v_max))
+                                                  and math.isfinite(angle)):
+                self._diverged(step, q, qd)
+            qs[step] = q
+            # The law's torque at the last sub-step: the actuator's Kp e − Kd q̇ plus g(q).
+            torques[step] = d.actuator_force + (d.qfrc_gravcomp[qvel_idx] if comp else 0.0)
+            angles[step] = angle
+            tips[step] = d.site_xpos[sites]
+            forces[step] = self.contact_normal_forces()
+            if record_joints:
+                joints[step] = qpos[self._movable_qpos]
+        tips -= self.object.position
+        rec = TrialRecord(q_des=q_des.copy(), q=qs, torque=torques, tip_index=tips[:, 0], tip_thumb=tips[:, 1],
+                          contact=((forces[:, 0] > 0) + 2 * (forces[:, 1] > 0)).astype(np.int8),
+                          force_index=forces[:, 0], force_thumb=forces[:, 1], object_angle=angles - angle0)
+        if record_joints:
+            names = self._names()
+            rec.extra["joints"] = {names[j]: joints[:, k] for k, j in enumerate(self.hand.movable)}
+        return rec
+
+    def _diverged(self, step: int, q, qd) -> None:
+        """One line naming what tripped and where (as on PyBullet), and MuJoCo's knob: physics.timestep."""
+        if self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
+            what = f"physics diverged at step {step}: MuJoCo found its accelerations unusable (NaN or huge)"
+        else:
+            try:
+                self.scene._diverged(step, list(q), list(qd))
+            except PhysicsDiverged as err:
+                what = str(err).split(": lower the physics step")[0]
+        raise PhysicsDiverged(f"{what}: lower physics.timestep (now {self.physics_dt:g} s) or raise "
+                              "controller.armature_factor")
+
+    def reward(self, rec: TrialRecord) -> float:
+        return Simulation.reward(self, rec)
+
+    # -- pictures -----------------------------------------------------------------------------
+    def render_pose(self, q_all: dict[str, float], object_angle: float, width: int = 320,
+                    height: int = 240) -> np.ndarray:
+        """A recorded state drawn by the same CPU renderer as PyBullet's (the scene's)."""
+        return self.scene.render_pose(q_all, object_angle, width, height)
+
+    def close(self) -> None:
+        self.scene.close()
