@@ -3,9 +3,13 @@
 # below only what has no one-to-one meaning in PyBullet, each with its reason.
 physics:
   engine: mujoco
-  # The largest step at which tracking, the blocked finger's torque balance and the coupling
-  # tolerances of tests/test_engines.py hold on both hands (docs/physics.md gives the measurements).
-  timestep: 0.005
+  # Per hand, the largest step (a divisor of the 10 ms control step) at which tracking, the blocked
+  # finger's torque balance, the random-target range bound and the 1° coupling and holding tolerances of
+  # tests/test_engines.py hold (docs/physics.md, "MuJoCo", gives the measurements): the iCub's light
+  # thumb needs 2.5 ms (at 5 ms its held abduction drifts 2.0°, its coupled PIP 1.5°), the DLR 5 ms.
+  timestep:
+    icub: 0.0025
+    dlr: 0.005
   # Eq 13's −Kd q̇ and the joints' damping integrated implicitly (velocity derivatives of the
   # actuators and passive forces; Coriolis terms left explicit), which is what lets the step be large.
   integrator: implicitfast
@@ -22,10 +26,13 @@ physics:
   # are hard with an ERP instead; there is no one-to-one translation.
   solref: [0.02, 1.0]
   solimp: [0.9, 0.95, 0.001, 0.5, 2.0]
-  # The coupled distal joints and the held joints are equality constraints; a 10 ms time constant (two
-  # steps, the stiffest MuJoCo allows at this step) keeps them within the tolerances PyBullet's gear
-  # and position motors reach.
-  equality_solref: [0.01, 1.0]
+  # The coupled distal joints and the held joints are equality constraints, as stiff as the step
+  # allows: MuJoCo raises a time constant below two steps to two steps (5 ms at 2.5 ms, 10 ms at 5 ms).
+  equality_solref: [0.005, 1.0]
+  equality_solimp: [0.9, 0.95, 0.001, 0.5, 2.0]
+  # The joints' range limits, as stiff as the step allows (as above), so that a DOF pushed by a contact
+  # stays within 3° past its range, as on PyBullet (MuJoCo's default, 20 ms, lets the iCub's go 3.4°).
+  limit_solref: [0.005, 1.0]
 # PyBullet's own step and solver: not used by MuJoCo, so set to 0 here, and a value given under
 # physics=mujoco is refused (cpg_lab/sim/engines.py).
 hand:

@@ -110,7 +110,7 @@ class PhysicsConfig:
     (conf/physics/mujoco.yaml says why each has its value); under PyBullet they stay None, and a value
     given there is refused (cpg_lab/sim/engines.py)."""
     engine: str = "pybullet"
-    timestep: Optional[float] = None  # s, MuJoCo's physics step (a divisor of controller.control_dt)
+    timestep: Optional[dict[str, float]] = None  # hand name → s, MuJoCo's physics step (divides control_dt)
     integrator: Optional[str] = None  # Euler | implicit | implicitfast | RK4
     solver: Optional[str] = None  # Newton | CG | PGS
     iterations: Optional[int] = None  # constraint solver iterations
@@ -121,6 +121,8 @@ class PhysicsConfig:
     solref: Optional[list[float]] = None  # contact [time constant s, damping ratio]
     solimp: Optional[list[float]] = None  # contact impedance [d0, dwidth, width m, midpoint, power]
     equality_solref: Optional[list[float]] = None  # couplings and held joints, [time constant s, damping ratio]
+    equality_solimp: Optional[list[float]] = None  # their impedance [d0, dwidth, width, midpoint, power]
+    limit_solref: Optional[list[float]] = None  # the joints' range limits, [time constant s, damping ratio]
 
 
 @dataclass

@@ -68,10 +68,13 @@ class MujocoSimulation:
 
     def __init__(self, cfg):
         ctrl, hand_cfg, phys = cfg.controller, cfg.hand, cfg.physics
-        if not phys.timestep > 0 or not math.isclose(ctrl.control_dt / phys.timestep,
-                                                     round(ctrl.control_dt / phys.timestep), rel_tol=1e-9):
-            raise ConfigError(f"physics.timestep={phys.timestep}: must be > 0 and divide "
-                              f"controller.control_dt={ctrl.control_dt}")
+        self.timestep_key = key = f"physics.timestep.{hand_cfg.name}"
+        dt = phys.timestep.get(str(hand_cfg.name))
+        if dt is None:
+            raise ConfigError(f"{key} is not set: give the {hand_cfg.name} hand its MuJoCo step "
+                              "(conf/physics/mujoco.yaml)")
+        if not dt > 0 or not math.isclose(ctrl.control_dt / dt, round(ctrl.control_dt / dt), rel_tol=1e-9):
+            raise ConfigError(f"{key}={dt}: must be > 0 and divide controller.control_dt={ctrl.control_dt}")
         for key, options in (("integrator", mujoco.mjtIntegrator), ("solver", mujoco.mjtSolver),
                              ("cone", mujoco.mjtCone)):
             names = [n.split("_", 1)[1] for n in options.__members__]
@@ -83,8 +86,8 @@ class MujocoSimulation:
         self.scene = Simulation(pybullet_scene_config(cfg))  # validates hand, object and placement
         self.hand, self.object = self.scene.hand, self.scene.object
         self.steps = int(cfg.task.steps)
-        self.substeps = int(round(ctrl.control_dt / phys.timestep))
-        self.physics_dt = float(phys.timestep)
+        self.substeps = int(round(ctrl.control_dt / dt))
+        self.physics_dt = float(dt)
         self.max_velocity = float(ctrl.max_joint_velocity)
         self.max_excursion = math.radians(ctrl.max_range_excursion_deg)
         self.kp = np.array([d.kp for d in self.hand.dofs]) * ctrl.gain_scale
@@ -105,7 +108,7 @@ class MujocoSimulation:
         tree = scaled_urdf(urdf_path(hand_cfg), float(hand_cfg.scale), bool(hand_cfg.scale_mass))
         spec = mujoco.MjSpec.from_string(ET.tostring(tree.getroot(), encoding="unicode"))
         opt = spec.option
-        opt.timestep = float(phys.timestep)
+        opt.timestep = self.physics_dt
         opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{str(phys.integrator).upper()}")
         opt.solver = getattr(mujoco.mjtSolver, f"mjSOL_{str(phys.solver).upper()}")
         opt.cone = getattr(mujoco.mjtCone, f"mjCONE_{str(phys.cone).upper()}")
@@ -117,6 +120,8 @@ class MujocoSimulation:
             geom.contype, geom.conaffinity = HAND_BITS["contype"], HAND_BITS["conaffinity"]
             geom.friction = [float(hand_cfg.friction), 0.0, 0.0]
             geom.solref, geom.solimp = list(phys.solref), list(phys.solimp)
+        for joint in spec.joints:
+            joint.solref_limit = list(phys.limit_solref)
         for body in spec.bodies[1:]:  # every hand body (the first is the world)
             body.gravcomp = 1.0 if ctrl.gravity_compensation else 0.0
         for finger in ("index", "thumb"):
@@ -128,10 +133,12 @@ class MujocoSimulation:
                               biastype=mujoco.mjtBias.mjBIAS_AFFINE, biasprm=[0, -kp, -kd] + [0] * 7)
         for slave, master, ratio in hand.couplings:
             spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=names[slave], name2=names[master],
-                              data=[0.0, ratio] + [0.0] * 10, solref=list(phys.equality_solref))
+                              data=[0.0, ratio] + [0.0] * 10, solref=list(phys.equality_solref),
+                              solimp=list(phys.equality_solimp))
         for j in hand.held:
             spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=names[j],
-                              data=[hand.start[j]] + [0.0] * 11, solref=list(phys.equality_solref))
+                              data=[hand.start[j]] + [0.0] * 11, solref=list(phys.equality_solref),
+                              solimp=list(phys.equality_solimp))
         self._add_object(spec)
         return spec
 
@@ -141,7 +148,8 @@ class MujocoSimulation:
         h = float(obj_cfg.height) if obj_cfg.height is not None else 2 * s
         mass, inertia = object_mass_and_inertia(obj_cfg)
         body = spec.worldbody.add_body(name="object", pos=self.object.position.tolist(), mass=mass,
-                                       inertia=inertia.tolist(), explicitinertial=True)
+                                       inertia=inertia.tolist(), ipos=[0, 0, 0], iquat=[1, 0, 0, 0],
+                                       explicitinertial=True)
         body.add_joint(name="hinge", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
                        damping=float(obj_cfg.hinge_damping), frictionloss=hinge_friction(obj_cfg))
         kind, size = {"sphere": (mujoco.mjtGeom.mjGEOM_SPHERE, [s, 0, 0]),
@@ -282,7 +290,7 @@ class MujocoSimulation:
                 self.scene._diverged(step, list(q), list(qd))
             except PhysicsDiverged as err:
                 what = str(err).split(": lower the physics step")[0]
-        raise PhysicsDiverged(f"{what}: lower physics.timestep (now {self.physics_dt:g} s) or raise "
+        raise PhysicsDiverged(f"{what}: lower {self.timestep_key} (now {self.physics_dt:g} s) or raise "
                               "controller.armature_factor")
 
     def reward(self, rec: TrialRecord) -> float:

@@ -1,0 +1,392 @@
+"""The physics against physics on both engines (docs/physics.md): each test runs on PyBullet and on
+MuJoCo, held to the same bounds unless its docstring says why not. What differs is only how a test
+reaches into an engine (a wall, a contact's force, a spun hinge), in the helpers below."""
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from dataclasses import fields
+
+import numpy as np
+import pytest
+
+from conftest import HANDS, OBJECTS, ROOT, compose_config
+from cpg_lab.config.errors import ConfigError, PhysicsDiverged
+from cpg_lab.config.schema import ObjectConfig
+from cpg_lab.sim.engines import ENGINES, make_simulation
+from cpg_lab.sim.objects import object_mass_and_inertia
+
+mujoco = pytest.importorskip("mujoco")
+
+STEPS = 300
+T = np.arange(STEPS) * 0.01
+FAR = "hand.object_anchor=[0.0,1.0,0.0]"  # free space: the object a metre away
+
+
+@pytest.fixture
+def make():
+    made = []
+
+    def build(engine, *overrides):
+        sim = make_simulation(compose_config([f"physics={engine}", *overrides]))
+        made.append(sim)
+        return sim
+    yield build
+    for sim in made:
+        sim.close()
+
+
+def sine(freq=1.0, slots=range(4)):
+    out = np.zeros((STEPS, 4))
+    for i in slots:
+        out[:, i] = 0.5 - 0.5 * np.cos(2 * np.pi * freq * T)
+    return out
+
+
+# -- reaching into an engine ----------------------------------------------------------------------
+def add_wall(sim, engine, half, centre) -> object:
+    """A fixed box the hand touches, in the trial's start state; returns what identifies it."""
+    if engine == "pybullet":
+        c = sim.client
+        wall = c.createMultiBody(baseMass=0, baseCollisionShapeIndex=c.createCollisionShape(c.GEOM_BOX, halfExtents=half),
+                                 basePosition=list(centre))
+        sim._start_state = c.saveState()
+        return wall
+    from cpg_lab.sim.mujoco_sim import OBJECT_BITS
+    body = sim.spec.worldbody.add_body(name="wall", pos=list(centre))
+    body.add_geom(name="wall", type=mujoco.mjtGeom.mjGEOM_BOX, size=list(half), **OBJECT_BITS)
+    sim.model = sim.spec.compile()
+    sim.data = mujoco.MjData(sim.model)
+    sim._index()
+    sim.reset()
+    return sim.model.geom("wall").id
+
+
+def link_frame(sim, engine, link: str) -> np.ndarray:
+    """The world position of a URDF link's frame in the simulation's current state."""
+    if engine == "pybullet":
+        return np.asarray(sim.client.getLinkState(sim.hand.body, sim.hand.link_index[link])[4])
+    return sim.data.xpos[sim.model.body(link).id].copy()
+
+
+def joint_axis(sim, engine, joint: str) -> tuple[np.ndarray, np.ndarray]:
+    """A joint's anchor and axis (world) in the current state."""
+    if engine == "pybullet":
+        c, h = sim.client, sim.hand
+        state = c.getLinkState(h.body, h.joint_index[joint])
+        return np.asarray(state[4]), np.asarray(c.getMatrixFromQuaternion(state[5])).reshape(3, 3)[:, 0]
+    jid = sim.model.joint(joint).id
+    return sim.data.xanchor[jid].copy(), sim.data.xaxis[jid].copy()
+
+
+def contacts_with(sim, engine, wall) -> list[tuple[str, np.ndarray, np.ndarray, float]]:
+    """(link, point, force on the hand, normal force) of every contact between the hand and `wall`."""
+    out = []
+    if engine == "pybullet":
+        names = {j: n for n, j in sim.hand.link_index.items()}
+        for pt in sim.client.getContactPoints(bodyA=sim.hand.body, bodyB=wall):
+            # Normal along the normal on B (the wall), which points towards A (the finger), plus friction.
+            f = pt[9] * np.asarray(pt[7]) + pt[10] * np.asarray(pt[11]) + pt[12] * np.asarray(pt[13])
+            out.append((names[pt[3]], np.asarray(pt[5]), f, pt[9]))
+        return out
+    m, d = sim.model, sim.data
+    local = np.zeros(6)
+    for i in range(d.ncon):
+        con = d.contact[i]
+        if wall not in (con.geom1, con.geom2):
+            continue
+        mujoco.mj_contactForce(m, d, i, local)
+        f = con.frame.reshape(3, 3).T @ local[:3]  # the force geom1 exerts on geom2, world frame
+        hand_geom = con.geom2 if con.geom1 == wall else con.geom1
+        on_hand = f if hand_geom == con.geom2 else -f
+        out.append((m.body(m.geom_bodyid[hand_geom]).name, con.pos.copy(), on_hand, local[0]))
+    return out
+
+
+def spin(sim, engine, omega: float, seconds: float) -> tuple[float, float]:
+    """The object spun at `omega` with the hand at rest: (angle, angular velocity) `seconds` later."""
+    sim.reset()
+    n = int(round(seconds / sim.physics_dt))
+    if engine == "pybullet":
+        c, obj = sim.client, sim.object
+        c.resetJointState(obj.body, 0, 0.0, omega)
+        for _ in range(n):
+            c.stepSimulation()
+        return obj.angle(), c.getJointState(obj.body, 0)[1]
+    m, d = sim.model, sim.data
+    hinge = m.joint("hinge")
+    d.qvel[hinge.dofadr[0]] = omega
+    mujoco.mj_step(m, d, n)
+    return float(d.qpos[hinge.qposadr[0]]), float(d.qvel[hinge.dofadr[0]])
+
+
+# -- tracking and contacts ------------------------------------------------------------------------
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("hand", HANDS)
+def test_free_space_tracking_is_no_worse_than_the_gains_lag(make, engine, hand):
+    """A 1 Hz sine over each DOF's range: RMS error (after the first period) ≤ 1.2 × what a
+    first-order lag of Kd/Kp implies, A ωτ/√(1+ω²τ²)/√2 (tests/test_physics.py's bound)."""
+    sim = make(engine, f"hand={hand}", FAR)
+    rec = sim.run_trial(sim.hand.out_to_q_des(sine()))
+    rms = np.sqrt(np.mean(np.degrees(rec.q - rec.q_des)[100:] ** 2, axis=0))
+    w = 2 * np.pi
+    for i, dof in enumerate(sim.hand.dofs):
+        tau = dof.kd / dof.kp
+        bound = math.degrees(dof.q_max - dof.q_min) / 2 * w * tau / math.sqrt(1 + (w * tau) ** 2) / math.sqrt(2)
+        print(f"{engine} {hand} {dof.slot}: RMS {rms[i]:.2f}° (lag bound {bound:.2f}°)")
+        assert rms[i] <= 1.2 * bound, f"{engine} {hand} {dof.slot}: RMS {rms[i]:.2f}° > 1.2 × {bound:.2f}°"
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("hand", HANDS)
+def test_blocked_finger_pushes_with_the_laws_torque(make, engine, hand):
+    """The index flexes against a fixed box: at rest, the generalized force of the contacts on the
+    coupled PIP–DIP (moment about the PIP axis + ratio × moment about the DIP axis, by virtual work)
+    balances the law's Kp (q_des − q) (g(q) cancels the links' weight)."""
+    sim = make(engine, f"hand={hand}", FAR)
+    sim.reset()
+    r = float(sim.hand.cfg.scale) * (0.006 if hand == "icub" else 0.010)
+    half = [0.02, 0.005, 0.005]
+    wall = add_wall(sim, engine, half, link_frame(sim, engine, "index_medial") + [0, 0, r + 0.003 + half[2]])
+    out = np.zeros((STEPS, 4))
+    out[:, 0] = 1.0
+    rec = sim.run_trial(sim.hand.out_to_q_des(out))
+    q, q_des = rec.q[-1, 0], rec.q_des[-1, 0]
+    assert q_des - q > math.radians(30), "the wall did not block the finger"
+    ratio = {c.joint: c.ratio for c in sim.hand.cfg.couplings}.get("index_dip", 0.0)
+    moment, force = 0.0, 0.0
+    for joint, weight, links in (("index_pip", 1.0, ("index_medial", "index_distal")),
+                                 ("index_dip", ratio, ("index_distal",))):
+        anchor, axis = joint_axis(sim, engine, joint)
+        for link, point, f, normal in contacts_with(sim, engine, wall):
+            if link in links:
+                moment += weight * float(np.dot(np.cross(point - anchor, f), axis))
+    force = sum(n for *_, n in contacts_with(sim, engine, wall))
+    law = rec.torque[-1, 0]
+    kp_e = sim.kp[0] * (q_des - q)
+    print(f"{engine} {hand}: law torque {law:.4f} N·m, Kp·e {kp_e:.4f}, contact moment {moment:.4f} N·m, "
+          f"contact force {force:.2f} N")
+    assert abs(law - kp_e) < 0.15 * abs(law)  # g(q) and q̇ are small at rest
+    assert moment == pytest.approx(-kp_e, rel=0.02)
+    assert 1.0 < force < 100.0, f"contact force {force:.1f} N is not a finger's"
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("hand", HANDS)
+def test_random_trajectories_stay_stable_and_in_range(make, engine, hand):
+    """Uniform random targets every 10 ms on all nine objects: finite, and no DOF > 3° past its range."""
+    rng = np.random.default_rng(1)
+    worst = 0.0
+    for obj in OBJECTS:
+        sim = make(engine, f"hand={hand}", f"object={obj}")
+        h = sim.hand
+        rec = sim.run_trial(h.out_to_q_des(rng.random((STEPS, 4))), record_joints=True)
+        assert np.all(np.isfinite(rec.q)) and np.all(np.isfinite(rec.object_angle))
+        worst = max(worst, np.maximum(h.q_min - rec.q, rec.q - h.q_max).max())
+        for name, angles in rec.extra["joints"].items():
+            assert np.all(np.isfinite(angles)), name
+    assert math.degrees(worst) < 3.0, f"{engine} {hand}: a DOF went {math.degrees(worst):.1f}° past its range"
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("hand", HANDS)
+def test_index_sweep_turns_the_object_and_fingers_away_do_not(make, engine, hand):
+    sim = make(engine, f"hand={hand}", "object=sphere_medium")
+    sweep = np.zeros((STEPS, 4))
+    sweep[:, 0] = 0.5 - 0.5 * np.cos(2 * np.pi * 2 * T)
+    sweep[:, 1] = 0.5 + 0.5 * np.sin(2 * np.pi * 2 * T)
+    turned = sim.run_trial(sim.hand.out_to_q_des(sweep))
+    still = sim.run_trial(sim.hand.out_to_q_des(np.zeros((STEPS, 4))))
+    print(f"{engine} {hand}: sweep turns {turned.rotation:.2f} rad ({1 - turned.contact_fractions()['contact.none']:.0%}"
+          f" of steps in contact, peak {turned.force_index.max():.1f} N), still {still.rotation:.2e}")
+    assert abs(turned.rotation) > 1.0
+    assert 1.0 < turned.force_index.max() < 200.0
+    assert still.rotation == 0.0 and not still.contact.any()
+
+
+# -- couplings, held joints, determinism ------------------------------------------------------------
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("hand", HANDS)
+def test_coupled_joints_follow_their_driver(make, engine, hand):
+    """A 2 Hz sine with the small sphere in the way: every coupled joint within 1° of ratio × driver."""
+    sim = make(engine, f"hand={hand}", "object=sphere_small")
+    rec = sim.run_trial(sim.hand.out_to_q_des(sine(freq=2.0)), record_joints=True)
+    joints = rec.extra["joints"]
+    assert sim.hand.cfg.couplings and rec.contact.any()
+    for c in sim.hand.cfg.couplings:
+        gap = np.degrees(np.abs(joints[c.joint] - c.ratio * joints[c.master])).max()
+        print(f"{engine} {hand} {c.joint} follows {c.master} within {gap:.3f}°")
+        assert gap < 1.0
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("hand", HANDS)
+def test_held_joints_stay_at_their_start_angles(make, engine, hand):
+    """Random targets with an object in the way: every joint that is neither a DOF nor coupled stays
+    within 1° of its start angle (a fixed opposition at hand.thumb.fixed_opposition_deg)."""
+    sim = make(engine, f"hand={hand}", "object=cube_medium")
+    rec = sim.run_trial(sim.hand.out_to_q_des(np.random.default_rng(2).random((STEPS, 4))), record_joints=True)
+    names = {j: n for n, j in sim.hand.joint_index.items()}
+    assert sim.hand.held
+    for j in sim.hand.held:
+        drift = np.degrees(np.abs(rec.extra["joints"][names[j]] - sim.hand.start[j])).max()
+        print(f"{engine} {hand} {names[j]} held within {drift:.3f}°")
+        assert drift < 1.0, f"{engine} {hand}: held joint {names[j]} moved {drift:.2f}°"
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_fixed_opposition_holds_the_thumb_and_frees_its_abduction(make, engine):
+    sim = make(engine, FAR, "hand.thumb.opposition=fixed", "hand.thumb.fixed_opposition_deg=40")
+    assert sim.hand.dofs[3].name == "AA_T"
+    rec = sim.run_trial(sim.hand.out_to_q_des(sine()), record_joints=True)
+    assert np.abs(np.degrees(rec.extra["joints"]["thumb_opposition"]) - 40).max() < 1.0
+    assert np.ptp(np.degrees(rec.extra["joints"]["thumb_aa"])) > 20
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("hand", HANDS)
+def test_same_trajectory_gives_bit_identical_records(make, engine, hand):
+    sim = make(engine, f"hand={hand}", "object=cube_small")
+    a = sine(freq=2.0)
+    a[:, 1] = 0.5 + 0.5 * np.sin(2 * np.pi * 2 * T)
+    q_a = sim.hand.out_to_q_des(a)
+    first = sim.run_trial(q_a)
+    again = sim.run_trial(q_a)
+    sim.run_trial(sim.hand.out_to_q_des(np.random.default_rng(0).random((STEPS, 4))))
+    after_other = sim.run_trial(q_a)
+    fresh = make(engine, f"hand={hand}", "object=cube_small").run_trial(q_a)
+    assert abs(first.rotation) > 0.1  # the trajectory touches the object, so contacts are exercised
+    for other in (again, after_other, fresh):
+        for name, col in first.columns().items():
+            assert np.array_equal(col, other.columns()[name]), name
+
+
+def test_engines_agree_on_what_a_trial_does(make):
+    """Not a bound on one engine: the same sweep on both turns the object the same way, by a similar
+    amount, with the index in contact for a similar share of the trial (docs/physics.md, "MuJoCo")."""
+    sweep = np.zeros((STEPS, 4))
+    sweep[:, 0] = 0.5 - 0.5 * np.cos(2 * np.pi * 2 * T)
+    sweep[:, 1] = 0.5 + 0.5 * np.sin(2 * np.pi * 2 * T)
+    for hand in HANDS:
+        recs = {e: (s := make(e, f"hand={hand}", "object=sphere_medium")).run_trial(s.hand.out_to_q_des(sweep))
+                for e in ENGINES}
+        rot = {e: r.rotation for e, r in recs.items()}
+        share = {e: 1 - r.contact_fractions()["contact.none"] for e, r in recs.items()}
+        print(f"{hand}: rotation {rot}, contact share {share}")
+        assert np.sign(rot["pybullet"]) == np.sign(rot["mujoco"])
+        assert 0.4 < rot["mujoco"] / rot["pybullet"] < 2.5
+        assert abs(share["mujoco"] - share["pybullet"]) < 0.15
+
+
+# -- the hinge --------------------------------------------------------------------------------------
+def hinge_inertia(sim) -> float:
+    return float(object_mass_and_inertia(sim.cfg.object)[1][2])
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_free_hinge_keeps_spinning_past_two_pi(make, engine):
+    sim = make(engine, FAR)
+    angle, velocity = spin(sim, engine, 5.0, 3.0)
+    assert velocity == pytest.approx(5.0, rel=1e-3)
+    assert angle == pytest.approx(15.0, rel=1e-2)  # unwrapped: 15 rad, not 15 − 2·2π
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_damped_hinge_decays_exponentially(make, engine):
+    """object.hinge_damping b (N·m·s/rad): ω(t) = ω0 exp(−b t / I), angle ω0 I/b (1 − exp(−b t / I))."""
+    b = 1.0e-5
+    sim = make(engine, FAR, f"object.hinge_damping={b}")
+    inertia = hinge_inertia(sim)
+    angle, velocity = spin(sim, engine, 5.0, 2.0)
+    decay = math.exp(-b * 2.0 / inertia)
+    print(f"{engine}: ω {velocity:.4f} rad/s (law {5 * decay:.4f}), angle {angle:.4f} rad "
+          f"(law {5 * inertia / b * (1 - decay):.4f})")
+    assert velocity == pytest.approx(5.0 * decay, rel=0.01)
+    assert angle == pytest.approx(5.0 * inertia / b * (1 - decay), rel=0.01)
+
+
+HINGE_FRICTION_IN_SCHEMA = "hinge_friction" in {f.name for f in fields(ObjectConfig)}
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_hinge_with_coulomb_friction_decelerates_uniformly_then_stops(make, engine):
+    """object.hinge_friction τ (N·m): ω(t) = ω0 − τ t / I until it stops at ω0 I / τ, then stays still."""
+    if engine == "pybullet" and not HINGE_FRICTION_IN_SCHEMA:
+        pytest.skip("object.hinge_friction is not in this tree's schema, so PyBullet has no Coulomb hinge yet")
+    tau = 2.0e-5
+    sim = make(engine, FAR, f"{'' if HINGE_FRICTION_IN_SCHEMA else '+'}object.hinge_friction={tau}")
+    inertia = hinge_inertia(sim)
+    _, velocity = spin(sim, engine, 5.0, 1.0)
+    print(f"{engine}: ω(1 s) {velocity:.4f} rad/s (law {5 - tau / inertia:.4f}), stops at {5 * inertia / tau:.2f} s")
+    assert velocity == pytest.approx(5.0 - tau * 1.0 / inertia, rel=0.02)
+    stop = 5.0 * inertia / tau
+    angle_late, velocity_late = spin(sim, engine, 5.0, stop + 0.5)
+    assert abs(velocity_late) < 0.02
+    assert angle_late == pytest.approx(5.0 * stop / 2, rel=0.02)  # the area under ω(t)
+
+
+# -- bad input --------------------------------------------------------------------------------------
+@pytest.mark.parametrize("overrides, needle", [
+    (["physics=pybullet", "physics.iterations=30"], "physics.iterations=30 is MuJoCo's"),
+    (["physics=pybullet", "physics.cone=elliptic"], "physics.cone=elliptic is MuJoCo's"),
+    (["physics=mujoco", "hand.substeps=4"], "hand.substeps=4 is PyBullet's"),
+    (["physics=mujoco", "controller.solver_iterations=20"], "controller.solver_iterations=20 is PyBullet's"),
+    (["physics=mujoco", "physics.engine=bullet"], "physics.engine='bullet': use one of pybullet, mujoco"),
+    (["physics=mujoco", "physics.timestep.icub=0.003"], "physics.timestep.icub=0.003: must be > 0 and divide"),
+    (["physics=mujoco", "hand.name=tiny"], "physics.timestep.tiny is not set"),
+    (["physics=mujoco", "physics.integrator=leapfrog"], "physics.integrator='leapfrog': use one of"),
+    (["physics=mujoco", "physics.solimp=null"], "physics.solimp is not set"),
+    (["physics=mujoco", "object.size=-1"], "object.size=-1"),
+    (["physics=mujoco", "hand.dofs.AA_I.joint=index_nope"], "hand.dofs.AA_I.joint: joint 'index_nope' is not in"),
+    (["physics=mujoco", "hand.object_anchor=[-0.008,0.05,0.0]"], "overlaps"),
+])
+def test_bad_physics_config_is_one_line_naming_the_key(overrides, needle):
+    with pytest.raises(ConfigError) as err:
+        make_simulation(compose_config(overrides))
+    assert needle in str(err.value) and "\n" not in str(err.value), str(err.value)
+
+
+def test_a_step_at_which_mujoco_blows_up_is_detected(make):
+    sim = make("mujoco", FAR, "physics.timestep.icub=0.01", "physics.integrator=euler", "controller.armature_factor=1",
+               "controller.gain_scale=1.0")
+    with pytest.raises(PhysicsDiverged, match=r"lower physics\.timestep\.icub \(now 0\.01 s\)"):
+        sim.run_trial(sim.hand.out_to_q_des(sine()))
+
+
+# -- the real app -----------------------------------------------------------------------------------
+def run_py(args, cwd):
+    return subprocess.run([sys.executable, str(ROOT / "run.py"), *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=600)
+
+
+def test_bad_engine_through_the_app_is_one_line(tmp_path):
+    res = run_py(["physics=bullet"], tmp_path)
+    assert res.returncode != 0 and "Could not find 'physics/bullet'" in res.stderr
+    assert "mujoco" in res.stderr and "pybullet" in res.stderr and "Traceback" not in res.stderr
+    res = run_py(["physics=mujoco", "hand.substeps=6", "trials=2"], tmp_path)
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert res.stderr.strip().splitlines()[-1].startswith("error: hand.substeps=6 is PyBullet's")
+    assert not (tmp_path / "outputs" / "runs" / "default").exists() or not list(
+        (tmp_path / "outputs").rglob("trials.parquet"))
+
+
+@pytest.mark.parametrize("hand", HANDS)
+def test_a_mujoco_run_through_the_app_leaves_a_folder_the_analysis_draws(tmp_path, hand):
+    res = run_py(["physics=mujoco", f"hand={hand}", "trials=20", "progress=none"], tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    [folder] = [p.parent for p in (tmp_path / "outputs" / "runs").rglob("result.json")]
+    for name in ("result.json", "trials.parquet", "checkpoint.pkl", "run.log", ".hydra/config.yaml",
+                 "run_config/identity.yaml", "rollouts/trial_000000.parquet", "rollouts/trial_000019.parquet"):
+        assert (folder / name).is_file(), name
+    assert "engine: mujoco" in (folder / "run_config" / "identity.yaml").read_text()
+    import pandas as pd
+    trials = pd.read_parquet(folder / "trials.parquet")
+    assert len(trials) == 20 and trials["reward"].notna().all()
+    rollout = pd.read_parquet(folder / "rollouts" / "trial_000019.parquet")
+    assert len(rollout) == STEPS and {"q.FE_I", "torque.ROT_T", "force.index", "object_angle"} <= set(rollout)
+    out = tmp_path / "figures"
+    drawn = subprocess.run([sys.executable, "-m", "analysis", str(folder), "--out", str(out), "--no-gif"],
+                           cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert drawn.returncode == 0, drawn.stderr[-3000:]
+    assert len(list(out.rglob("*.png"))) >= 3
