@@ -91,6 +91,7 @@ def contacts_with(sim, engine, wall) -> list[tuple[str, np.ndarray, np.ndarray, 
             out.append((names[pt[3]], np.asarray(pt[5]), f, pt[9]))
         return out
     m, d = sim.model, sim.data
+    mujoco.mj_forward(m, d)  # the constraint forces of the state the trial ended in
     local = np.zeros(6)
     for i in range(d.ncon):
         con = d.contact[i]
@@ -390,3 +391,25 @@ def test_a_mujoco_run_through_the_app_leaves_a_folder_the_analysis_draws(tmp_pat
                            cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert drawn.returncode == 0, drawn.stderr[-3000:]
     assert len(list(out.rglob("*.png"))) >= 3
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("hand", HANDS)
+def test_recorded_contact_force_is_the_sum_of_the_contacts_normal_forces(make, engine, hand):
+    """The index pressed on a heavily damped hinge: force.index of the record's last row is the sum of
+    the normal forces of the index's contacts with the object, read from the engine anew. MuJoCo's row
+    holds the forces of the step's last sub-step and the engine is read at the state after it, so there
+    the object must be at rest for the two to be comparable."""
+    sim = make(engine, f"hand={hand}", "object=cylinder_large", "object.hinge_damping=100.0")
+    out = np.zeros((STEPS, 4))
+    out[:, 0] = 1.0
+    rec = sim.run_trial(sim.hand.out_to_q_des(out))
+    target = sim.object.body if engine == "pybullet" else sim.model.geom("object").id
+    index = set(sim.hand.cfg.finger_links["index"])
+    normal = sum(n for link, _, _, n in contacts_with(sim, engine, target) if link in index)
+    print(f"{engine} {hand}: recorded {rec.force_index[-1]:.3f} N, contacts {normal:.3f} N, "
+          f"object turned {rec.object_angle[-1] - rec.object_angle[-50]:.2e} rad in the last 0.5 s")
+    assert rec.contact[-1] in (1, 3)
+    if engine == "mujoco":
+        assert abs(rec.object_angle[-1] - rec.object_angle[-50]) < 1e-3
+    assert rec.force_index[-1] == pytest.approx(normal, rel=0.02)

@@ -29,7 +29,9 @@ from cpg_lab.sim.simulation import Simulation, TrialRecord
 # Collision bits: the hand touches the object (and a test's walls), never itself (as on PyBullet).
 HAND_BITS = dict(contype=1, conaffinity=2)
 OBJECT_BITS = dict(contype=2, conaffinity=1)
-FINGER_CODE = {"index": 1, "thumb": 2}
+# run_trial splits a step into mj_step2 and mj_step1, which MuJoCo's RK4 does not support.
+INTEGRATORS = ("euler", "implicit", "implicitfast")
+CONTACTS_PER_LINK = 4  # contacts a finger link's sensor reports (a capsule on a box touches at ≤ 2)
 
 
 def hinge_friction(obj_cfg) -> float:
@@ -75,11 +77,10 @@ class MujocoSimulation:
                               "(conf/physics/mujoco.yaml)")
         if not dt > 0 or not math.isclose(ctrl.control_dt / dt, round(ctrl.control_dt / dt), rel_tol=1e-9):
             raise ConfigError(f"{key}={dt}: must be > 0 and divide controller.control_dt={ctrl.control_dt}")
-        for key, options in (("integrator", mujoco.mjtIntegrator), ("solver", mujoco.mjtSolver),
-                             ("cone", mujoco.mjtCone)):
-            names = [n.split("_", 1)[1] for n in options.__members__]
-            if str(phys[key]).upper() not in names:
-                raise ConfigError(f"physics.{key}={phys[key]!r}: use one of {', '.join(n.lower() for n in names)}")
+        for key, names in (("integrator", INTEGRATORS), ("solver", ("newton", "cg", "pgs")),
+                           ("cone", ("pyramidal", "elliptic"))):
+            if str(phys[key]).lower() not in names:
+                raise ConfigError(f"physics.{key}={phys[key]!r}: use one of {', '.join(names)}")
         if hinge_friction(cfg.object) < 0:
             raise ConfigError(f"object.hinge_friction={hinge_friction(cfg.object)}: must be ≥ 0 (N·m)")
         self.cfg = cfg
@@ -131,6 +132,7 @@ class MujocoSimulation:
             spec.add_actuator(name=dof.slot, trntype=mujoco.mjtTrn.mjTRN_JOINT, target=dof.joint,
                               gaintype=mujoco.mjtGain.mjGAIN_FIXED, gainprm=[kp] + [0] * 9,
                               biastype=mujoco.mjtBias.mjBIAS_AFFINE, biasprm=[0, -kp, -kd] + [0] * 7)
+        self._add_sensors(spec)
         for slave, master, ratio in hand.couplings:
             spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=names[slave], name2=names[master],
                               data=[0.0, ratio] + [0.0] * 10, solref=list(phys.equality_solref),
@@ -141,6 +143,28 @@ class MujocoSimulation:
                               solimp=list(phys.equality_solimp))
         self._add_object(spec)
         return spec
+
+    def _add_sensors(self, spec: mujoco.MjSpec) -> None:
+        """What a trial records, as MuJoCo sensors in this order (their layout: `_index`): per DOF its
+        angle, velocity and the law's torque (the actuator's force plus g(q), which `actgravcomp` routes
+        through the DOF's joint), the hinge angle, both fingertips, the clock, and per finger link the
+        contacts with the object (each contact's force in its frame, the normal first)."""
+        S, O = mujoco.mjtSensor, mujoco.mjtObj
+        joint = dict(objtype=O.mjOBJ_JOINT)
+        for kind in (S.mjSENS_JOINTPOS, S.mjSENS_JOINTVEL, S.mjSENS_JOINTACTFRC):
+            for dof in self.hand.dofs:
+                spec.add_sensor(type=kind, objname=dof.joint, **joint)
+        for dof in self.hand.dofs:
+            spec.joint(dof.joint).actgravcomp = bool(self.cfg.controller.gravity_compensation)
+        spec.add_sensor(type=S.mjSENS_JOINTPOS, objname="hinge", **joint)
+        for finger in ("index", "thumb"):
+            spec.add_sensor(type=S.mjSENS_FRAMEPOS, objtype=O.mjOBJ_SITE, objname=f"tip.{finger}")
+        spec.add_sensor(type=S.mjSENS_CLOCK)
+        force = 1 << int(mujoco.mjtConDataField.mjCONDATA_FORCE)
+        for finger in ("index", "thumb"):
+            for link in self.cfg.hand.finger_links.get(finger, []):
+                spec.add_sensor(type=S.mjSENS_CONTACT, objtype=O.mjOBJ_BODY, objname=link, reftype=O.mjOBJ_BODY,
+                                refname="object", intprm=[force, 0, CONTACTS_PER_LINK])
 
     def _add_object(self, spec: mujoco.MjSpec) -> None:
         obj_cfg, hand_cfg = self.cfg.object, self.cfg.hand
@@ -191,15 +215,23 @@ class MujocoSimulation:
         self._dof_qvel = np.array([m.joint(d.joint).dofadr[0] for d in hand.dofs])
         self._movable_qpos = np.array([m.joint(names[j]).qposadr[0] for j in hand.movable])
         self._hinge_qpos = m.joint("hinge").qposadr[0]
-        self._tip_sites = np.array([m.site(f"tip.{f}").id for f in ("index", "thumb")])
         self._object_geom = m.geom("object").id
-        link_finger = {link: FINGER_CODE[f] for f, links in self.cfg.hand.finger_links.items() for link in links
-                       if f in FINGER_CODE}
-        body_finger = np.zeros(m.nbody, dtype=np.int64)
-        for b in range(m.nbody):
-            body_finger[b] = link_finger.get(m.body(b).name, 0)
-        self._geom_finger = body_finger[m.geom_bodyid]  # 0: no finger (palm, middle finger, object)
+        self._columns = self._sensor_columns(m)
         self._qpos0 = self._start_qpos(m)
+
+    def _sensor_columns(self, m) -> dict[str, np.ndarray]:
+        """Where each recorded quantity sits in `sensordata` (the order of `_add_sensors`)."""
+        adr, dim = m.sensor_adr, m.sensor_dim
+        span = lambda first, n: np.concatenate([np.arange(adr[i], adr[i] + dim[i]) for i in range(first, first + n)])
+        cols = {"q": span(0, 4), "qd": span(4, 4), "torque": span(8, 4), "angle": span(12, 1)[0],
+                "tips": span(13, 2), "clock": span(15, 1)[0]}
+        first = 16
+        for finger in ("index", "thumb"):
+            n = len(self.cfg.hand.finger_links.get(finger, []))
+            # Each contact's three force components, the normal first: the normals are every third.
+            cols[f"force.{finger}"] = span(first, n)[0::3] if n else np.zeros(0, dtype=int)
+            first += n
+        return cols
 
     # -- state --------------------------------------------------------------------------------
     def reset(self) -> None:
@@ -213,31 +245,17 @@ class MujocoSimulation:
         """The hinge angle, unwrapped (a MuJoCo hinge keeps counting past 2π)."""
         return float(self.data.qpos[self._hinge_qpos])
 
-    def contact_normal_forces(self) -> tuple[float, float]:
-        """Summed normal force of the object's contacts with the index and with the thumb (N)."""
-        d = self.data
-        n = d.ncon
-        if n == 0:
-            return 0.0, 0.0
-        contact = d.contact
-        geoms = contact.geom[:n]
-        obj = self._object_geom
-        other = np.where(geoms[:, 0] == obj, geoms[:, 1], geoms[:, 0])
-        touching = (geoms[:, 0] == obj) | (geoms[:, 1] == obj)
-        adr = contact.efc_address[:n]
-        if self.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC:
-            normal = np.where(adr >= 0, d.efc_force[np.maximum(adr, 0)], 0.0)
-        else:  # a pyramid's edges each carry part of the normal force: their sum is it
-            dims = contact.dim[:n]
-            normal = np.array([d.efc_force[a:a + 2 * (k - 1)].sum() if a >= 0 else 0.0 for a, k in zip(adr, dims)])
-        finger = np.where(touching, self._geom_finger[other], 0)
-        return float(normal[finger == 1].sum()), float(normal[finger == 2].sum())
-
     # -- one trial ----------------------------------------------------------------------------
     def run_trial(self, q_des: np.ndarray, record_joints: bool = False) -> TrialRecord:
         """Reset, then track `q_des` (steps × 4, rad, slot order): the actuators' targets are set once per
-        control step and MuJoCo takes `substeps` steps of physics.timestep. Row k of the record is the
-        state after control step k; `extra['joints']` as on PyBullet."""
+        control step and MuJoCo takes `substeps` steps of its timestep. Row k of the record is the state
+        after control step k (angles, velocities, fingertips, the clock), with the torques and contact
+        forces of its last sub-step, as on PyBullet; `extra['joints']` as on PyBullet.
+
+        A control step is mj_step2 (finishing the sub-step begun at the last row), substeps − 1 whole
+        mj_steps, and mj_step1 (the new state's positions, velocities and their sensors): the same
+        arithmetic as mj_step, with the state's sensors read after it. One copy of `sensordata` per
+        control step is all the Python there is (benchmarks/bench_engines.py)."""
         q_des = np.asarray(q_des, dtype=float)
         if q_des.shape != (self.steps, len(DOF_SLOTS)):
             raise ValueError(f"q_des has shape {q_des.shape}; expected ({self.steps}, {len(DOF_SLOTS)})")
@@ -245,45 +263,49 @@ class MujocoSimulation:
             raise ValueError("q_des holds NaN or inf: check the CPG parameters")
         self.reset()
         m, d = self.model, self.data
-        steps, substeps = self.steps, self.substeps
-        qpos_idx, qvel_idx, hinge, sites = self._dof_qpos, self._dof_qvel, self._hinge_qpos, self._tip_sites
-        lo = self.hand.q_min - self.max_excursion
-        hi = self.hand.q_max + self.max_excursion
-        v_max = self.max_velocity
-        qs, torques = np.empty((steps, 4)), np.empty((steps, 4))
-        tips, forces, angles = np.empty((steps, 2, 3)), np.empty((steps, 2)), np.empty(steps)
+        steps, whole = self.steps, self.substeps - 1
+        rows = np.empty((steps, m.nsensordata))
         joints = np.empty((steps, len(self._movable_qpos))) if record_joints else None
-        comp = bool(self.cfg.controller.gravity_compensation)
-        bad_qacc = mujoco.mjtWarning.mjWARN_BADQACC
-        angle0 = float(d.qpos[hinge])
-        step_physics, qpos, qvel, ctrl = mujoco.mj_step, d.qpos, d.qvel, d.ctrl
+        step1, step2, step_n, ctrl, sensordata, qpos = mujoco.mj_step1, mujoco.mj_step2, mujoco.mj_step, \
+            d.ctrl, d.sensordata, d.qpos
+        angle0 = float(qpos[self._hinge_qpos])
         for step in range(steps):
             ctrl[:] = q_des[step]
-            step_physics(m, d, substeps)
-            q, qd, angle = qpos[qpos_idx], qvel[qvel_idx], qpos[hinge]
-            if d.warning[bad_qacc].number or not (np.all((lo <= q) & (q <= hi) & (np.abs(qd) <= v_max))
-                                                  and math.isfinite(angle)):
-                self._diverged(step, q, qd)
-            qs[step] = q
-            # The law's torque at the last sub-step: the actuator's Kp e − Kd q̇ plus g(q).
-            torques[step] = d.actuator_force + (d.qfrc_gravcomp[qvel_idx] if comp else 0.0)
-            angles[step] = angle
-            tips[step] = d.site_xpos[sites]
-            forces[step] = self.contact_normal_forces()
+            step2(m, d)
+            if whole:
+                step_n(m, d, whole)
+            step1(m, d)
+            rows[step] = sensordata
             if record_joints:
                 joints[step] = qpos[self._movable_qpos]
-        tips -= self.object.position
-        rec = TrialRecord(q_des=q_des.copy(), q=qs, torque=torques, tip_index=tips[:, 0], tip_thumb=tips[:, 1],
-                          contact=((forces[:, 0] > 0) + 2 * (forces[:, 1] > 0)).astype(np.int8),
-                          force_index=forces[:, 0], force_thumb=forces[:, 1], object_angle=angles - angle0)
+        col = self._columns
+        q, qd, angle = rows[:, col["q"]], rows[:, col["qd"]], rows[:, col["angle"]]
+        self._check(rows[:, col["clock"]], q, qd, angle)
+        tips = rows[:, col["tips"]].reshape(steps, 2, 3) - self.object.position
+        forces = np.stack([rows[:, col[f"force.{f}"]].sum(axis=1) for f in ("index", "thumb")], axis=1)
+        rec = TrialRecord(q_des=q_des.copy(), q=q, torque=rows[:, col["torque"]], tip_index=tips[:, 0],
+                          tip_thumb=tips[:, 1], contact=((forces[:, 0] > 0) + 2 * (forces[:, 1] > 0)).astype(np.int8),
+                          force_index=forces[:, 0], force_thumb=forces[:, 1], object_angle=angle - angle0)
         if record_joints:
             names = self._names()
             rec.extra["joints"] = {names[j]: joints[:, k] for k, j in enumerate(self.hand.movable)}
         return rec
 
-    def _diverged(self, step: int, q, qd) -> None:
+    def _check(self, clock: np.ndarray, q: np.ndarray, qd: np.ndarray, angle: np.ndarray) -> None:
+        """The first step that is not a sound one, if any: MuJoCo reset itself there (it does when its
+        accelerations are unusable: the clock starts again), or a joint ran away or left its range."""
+        lo, hi = self.hand.q_min - self.max_excursion, self.hand.q_max + self.max_excursion
+        expected = np.arange(1, len(clock) + 1) * self.substeps * self.physics_dt
+        reset = np.abs(clock - expected) > 0.5 * self.physics_dt
+        wild = ~(np.all((lo <= q) & (q <= hi) & (np.abs(qd) <= self.max_velocity), axis=1) & np.isfinite(angle))
+        bad = np.flatnonzero(reset | wild)
+        if len(bad):
+            k = int(bad[0])
+            self._diverged(k, q[k], qd[k], reset=bool(reset[k]))
+
+    def _diverged(self, step: int, q, qd, reset: bool = False) -> None:
         """One line naming what tripped and where (as on PyBullet), and MuJoCo's knob: physics.timestep."""
-        if self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
+        if reset:
             what = f"physics diverged at step {step}: MuJoCo found its accelerations unusable (NaN or huge)"
         else:
             try:
