@@ -413,3 +413,12 @@ def test_recorded_contact_force_is_the_sum_of_the_contacts_normal_forces(make, e
     if engine == "mujoco":
         assert abs(rec.object_angle[-1] - rec.object_angle[-50]) < 1e-3
     assert rec.force_index[-1] == pytest.approx(normal, rel=0.02)
+
+
+def test_the_engine_benchmark_runs(tmp_path):
+    """benchmarks/bench_engines.py on its smallest workload (its timings are read by hand, not asserted)."""
+    res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_engines.py"), "--trials", "1",
+                          "--rounds", "1"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    rows = [line.split() for line in res.stdout.splitlines() if line.split()[:1] in (["icub"], ["dlr"])]
+    assert sorted((r[0], r[1]) for r in rows) == sorted((h, e) for h in HANDS for e in ENGINES)
