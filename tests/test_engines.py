@@ -224,9 +224,10 @@ def test_coupled_joints_follow_their_driver(make, engine, hand):
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("hand", HANDS)
 def test_held_joints_stay_at_their_start_angles(make, engine, hand):
-    """Random targets with an object in the way: every joint that is neither a DOF nor coupled stays
-    within 1° of its start angle (a fixed opposition at hand.thumb.fixed_opposition_deg)."""
-    sim = make(engine, f"hand={hand}", "object=cube_medium")
+    """Random targets with an object in the way: every joint that is neither a DOF nor coupled, held
+    (hand.held_as: motor, not frozen into the model), stays within 1° of its start angle (a fixed
+    opposition at hand.thumb.fixed_opposition_deg)."""
+    sim = make(engine, f"hand={hand}", "object=cube_medium", "hand.held_as=motor")
     rec = sim.run_trial(sim.hand.out_to_q_des(np.random.default_rng(2).random((STEPS, 4))), record_joints=True)
     names = {j: n for n, j in sim.hand.joint_index.items()}
     assert sim.hand.held
@@ -238,7 +239,7 @@ def test_held_joints_stay_at_their_start_angles(make, engine, hand):
 
 @pytest.mark.parametrize("engine", ENGINES)
 def test_fixed_opposition_holds_the_thumb_and_frees_its_abduction(make, engine):
-    sim = make(engine, FAR, "hand.thumb.opposition=fixed", "hand.thumb.fixed_opposition_deg=40")
+    sim = make(engine, FAR, "hand.thumb.opposition=fixed", "hand.thumb.fixed_opposition_deg=40", "hand.held_as=motor")
     assert sim.hand.dofs[3].name == "AA_T"
     rec = sim.run_trial(sim.hand.out_to_q_des(sine()), record_joints=True)
     assert np.abs(np.degrees(rec.extra["joints"]["thumb_opposition"]) - 40).max() < 1.0

@@ -86,6 +86,7 @@ class Hand:
             freeze_joints(tree, {j: start_by_name.get(j, 0.0) for j in self.held_names})
         if hand_cfg.collision_shape == "capsule":
             capsule_shapes(tree)
+        self.model = tree  # the URDF as loaded: the MuJoCo engine compiles this same one (cpg_lab/sim/mujoco_sim.py)
         with tempfile.TemporaryDirectory() as tmp:
             file = os.path.join(tmp, "hand.urdf")
             tree.write(file)

@@ -22,9 +22,9 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from cpg_lab.config.errors import ConfigError, PhysicsDiverged
-from cpg_lab.sim.hand import DOF_SLOTS, scaled_urdf, urdf_path
+from cpg_lab.sim.hand import DOF_SLOTS
 from cpg_lab.sim.objects import object_mass_and_inertia
-from cpg_lab.sim.simulation import Simulation, TrialRecord
+from cpg_lab.sim.simulation import SENSING, Simulation, TrialRecord
 
 # Collision bits: the hand touches the object (and a test's walls), never itself (as on PyBullet).
 HAND_BITS = dict(contype=1, conaffinity=2)
@@ -47,13 +47,15 @@ def pybullet_scene_config(cfg):
     return scene
 
 
-def joint_axis_inertia(model, data, joint: int) -> float:
-    """The rotational inertia about `joint`'s axis of the links it moves, each about its own centre of
+def joint_axis_inertia(model, data, joint: int, links: set[str]) -> float:
+    """The rotational inertia about `joint`'s axis of the `links` it moves, each about its own centre of
     mass (the part PyBullet multiplies by controller.armature_factor), in the current pose."""
     axis = data.xaxis[joint]
     root = model.jnt_bodyid[joint]
     total = 0.0
     for body in range(model.nbody):
+        if model.body(body).name not in links:
+            continue
         b = body
         while b > root:
             b = model.body_parentid[b]
@@ -106,8 +108,10 @@ class MujocoSimulation:
     def _spec(self) -> mujoco.MjSpec:
         cfg, hand = self.cfg, self.hand
         hand_cfg, ctrl, phys = cfg.hand, cfg.controller, cfg.physics
-        tree = scaled_urdf(urdf_path(hand_cfg), float(hand_cfg.scale), bool(hand_cfg.scale_mass))
-        spec = mujoco.MjSpec.from_string(ET.tostring(tree.getroot(), encoding="unicode"))
+        spec = mujoco.MjSpec.from_string(ET.tostring(hand.model.getroot(), encoding="unicode"))
+        # Every URDF link stays a body (welded where its joint is fixed), so that the armature can weigh
+        # exactly the links PyBullet's does (`_compile`).
+        spec.compiler.fusestatic = False
         opt = spec.option
         opt.timestep = self.physics_dt
         opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{str(phys.integrator).upper()}")
@@ -117,8 +121,10 @@ class MujocoSimulation:
         opt.tolerance, opt.impratio = float(phys.tolerance), float(phys.impratio)
         opt.gravity = list(ctrl.gravity)
         names = self._names()
+        unreachable = set(hand_cfg.unreachable_links)  # never tested against the object, as on PyBullet
         for geom in spec.geoms:
-            geom.contype, geom.conaffinity = HAND_BITS["contype"], HAND_BITS["conaffinity"]
+            reach = geom.parent.name not in unreachable
+            geom.contype, geom.conaffinity = (HAND_BITS["contype"], HAND_BITS["conaffinity"]) if reach else (0, 0)
             geom.friction = [float(hand_cfg.friction), 0.0, 0.0]
             geom.solref, geom.solimp = list(phys.solref), list(phys.solimp)
         for joint in spec.joints:
@@ -195,9 +201,11 @@ class MujocoSimulation:
         mujoco.mj_kinematics(model, data)
         factor = float(self.cfg.controller.armature_factor) - 1.0
         names = self._names()
+        link_names = {j: n for n, j in self.hand.link_index.items()}
+        scaled = {link_names[j] for j in self.hand.behind_joints}  # the links PyBullet's armature weighs
         for j in self.hand.movable:
             jid = model.joint(names[j]).id
-            self.spec.joint(names[j]).armature = factor * joint_axis_inertia(model, data, jid)
+            self.spec.joint(names[j]).armature = factor * joint_axis_inertia(model, data, jid, scaled)
         return self.spec.compile()
 
     def _start_qpos(self, model) -> np.ndarray:
@@ -246,7 +254,7 @@ class MujocoSimulation:
         return float(self.data.qpos[self._hinge_qpos])
 
     # -- one trial ----------------------------------------------------------------------------
-    def run_trial(self, q_des: np.ndarray, record_joints: bool = False) -> TrialRecord:
+    def run_trial(self, q_des: np.ndarray, record_joints: bool = False, sensing: str = "full") -> TrialRecord:
         """Reset, then track `q_des` (steps × 4, rad, slot order): the actuators' targets are set once per
         control step and MuJoCo takes `substeps` steps of its timestep. Row k of the record is the state
         after control step k (angles, velocities, fingertips, the clock), with the torques and contact
@@ -255,7 +263,11 @@ class MujocoSimulation:
         A control step is mj_step2 (finishing the sub-step begun at the last row), substeps − 1 whole
         mj_steps, and mj_step1 (the new state's positions, velocities and their sensors): the same
         arithmetic as mj_step, with the state's sensors read after it. One copy of `sensordata` per
-        control step is all the Python there is (benchmarks/bench_engines.py)."""
+        control step is all the Python there is (benchmarks/bench_engines.py). `sensing` as on PyBullet:
+        "learning" leaves out the fingertips and keeps the object's angle at the end only (the sensors
+        are read alike, so it costs the same here)."""
+        if sensing not in SENSING:
+            raise ValueError(f"sensing={sensing!r}: use one of {', '.join(SENSING)}")
         q_des = np.asarray(q_des, dtype=float)
         if q_des.shape != (self.steps, len(DOF_SLOTS)):
             raise ValueError(f"q_des has shape {q_des.shape}; expected ({self.steps}, {len(DOF_SLOTS)})")
@@ -283,9 +295,12 @@ class MujocoSimulation:
         self._check(rows[:, col["clock"]], q, qd, angle)
         tips = rows[:, col["tips"]].reshape(steps, 2, 3) - self.object.position
         forces = np.stack([rows[:, col[f"force.{f}"]].sum(axis=1) for f in ("index", "thumb")], axis=1)
-        rec = TrialRecord(q_des=q_des.copy(), q=q, torque=rows[:, col["torque"]], tip_index=tips[:, 0],
-                          tip_thumb=tips[:, 1], contact=((forces[:, 0] > 0) + 2 * (forces[:, 1] > 0)).astype(np.int8),
-                          force_index=forces[:, 0], force_thumb=forces[:, 1], object_angle=angle - angle0)
+        full = sensing == "full"
+        rec = TrialRecord(q_des=q_des.copy(), q=q, torque=rows[:, col["torque"]],
+                          tip_index=tips[:, 0] if full else None, tip_thumb=tips[:, 1] if full else None,
+                          contact=((forces[:, 0] > 0) + 2 * (forces[:, 1] > 0)).astype(np.int8),
+                          force_index=forces[:, 0], force_thumb=forces[:, 1],
+                          object_angle=(angle if full else angle[-1:]) - angle0)
         if record_joints:
             names = self._names()
             rec.extra["joints"] = {names[j]: joints[:, k] for k, j in enumerate(self.hand.movable)}
