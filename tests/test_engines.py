@@ -349,11 +349,14 @@ def test_bad_physics_config_is_one_line_naming_the_key(overrides, needle):
     assert needle in str(err.value) and "\n" not in str(err.value), str(err.value)
 
 
-def test_a_step_at_which_mujoco_blows_up_is_detected(make):
+def test_a_step_at_which_mujoco_blows_up_is_detected(make, tmp_path, monkeypatch):
+    """Named in one line; MuJoCo's own warning leaves no MUJOCO_LOG.TXT in the working directory."""
+    monkeypatch.chdir(tmp_path)
     sim = make("mujoco", FAR, "physics.timestep.icub=0.01", "physics.integrator=euler", "controller.armature_factor=1",
                "controller.gain_scale=1.0")
     with pytest.raises(PhysicsDiverged, match=r"lower physics\.timestep\.icub \(now 0\.01 s\)"):
         sim.run_trial(sim.hand.out_to_q_des(sine()))
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
 
 
 # -- the real app -----------------------------------------------------------------------------------

@@ -1,5 +1,5 @@
-"""The simulation on MuJoCo: the same hand (the URDF scaled by cpg_lab/sim/hand.py), object, PD law and
-records as cpg_lab/sim/simulation.py, stepped by MuJoCo (docs/physics.md, "MuJoCo").
+"""The simulation on MuJoCo: the same hand (the very URDF model cpg_lab/sim/hand.py loads into PyBullet),
+object, PD law and records as cpg_lab/sim/simulation.py, stepped by MuJoCo (docs/physics.md, "MuJoCo").
 
 What the two engines share is read from one place: the hand's DOFs, start pose, couplings, held joints,
 finger links and the object's placement come from cpg_lab.sim.hand.Hand and cpg_lab.sim.objects, loaded
@@ -32,6 +32,16 @@ OBJECT_BITS = dict(contype=2, conaffinity=1)
 # run_trial splits a step into mj_step2 and mj_step1, which MuJoCo's RK4 does not support.
 INTEGRATORS = ("euler", "implicit", "implicitfast")
 CONTACTS_PER_LINK = 4  # contacts a finger link's sensor reports (a capsule on a box touches at ≤ 2)
+MUJOCO_WARNINGS: list[str] = []  # this process's MuJoCo warnings, latest last (see below)
+
+
+def _keep_warning(message: str) -> None:
+    MUJOCO_WARNINGS[:] = MUJOCO_WARNINGS[-9:] + [message]
+
+
+# Unhandled, MuJoCo prints each warning and appends it to MUJOCO_LOG.TXT in the working directory; the
+# one a trial can raise (unusable accelerations) becomes PhysicsDiverged's one line instead.
+mujoco.set_mju_user_warning(_keep_warning)
 
 
 def hinge_friction(obj_cfg) -> float:
@@ -133,8 +143,7 @@ class MujocoSimulation:
             body.gravcomp = 1.0 if ctrl.gravity_compensation else 0.0
         for finger in ("index", "thumb"):
             spec.body(hand_cfg.tips[finger]).add_site(name=f"tip.{finger}")
-        for dof, j in zip(hand.dofs, hand.dof_joints):
-            kp, kd = float(dof.kp * ctrl.gain_scale), float(dof.kd * ctrl.gain_scale)
+        for dof, kp, kd in zip(hand.dofs, self.kp.tolist(), self.kd.tolist()):
             spec.add_actuator(name=dof.slot, trntype=mujoco.mjtTrn.mjTRN_JOINT, target=dof.joint,
                               gaintype=mujoco.mjtGain.mjGAIN_FIXED, gainprm=[kp] + [0] * 9,
                               biastype=mujoco.mjtBias.mjBIAS_AFFINE, biasprm=[0, -kp, -kd] + [0] * 7)
