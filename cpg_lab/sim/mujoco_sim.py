@@ -22,9 +22,8 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from cpg_lab.config.errors import ConfigError, PhysicsDiverged
-from cpg_lab.sim.hand import DOF_SLOTS
 from cpg_lab.sim.objects import object_mass_and_inertia
-from cpg_lab.sim.simulation import SENSING, Simulation, TrialRecord
+from cpg_lab.sim.simulation import Simulation, TrialRecord, trial_input
 
 # Collision bits: the hand touches the object (and a test's walls), never itself (as on PyBullet).
 HAND_BITS = dict(contype=1, conaffinity=2)
@@ -275,13 +274,7 @@ class MujocoSimulation:
         control step is all the Python there is (benchmarks/bench_engines.py). `sensing` as on PyBullet:
         "learning" leaves out the fingertips and keeps the object's angle at the end only (the sensors
         are read alike, so it costs the same here)."""
-        if sensing not in SENSING:
-            raise ValueError(f"sensing={sensing!r}: use one of {', '.join(SENSING)}")
-        q_des = np.asarray(q_des, dtype=float)
-        if q_des.shape != (self.steps, len(DOF_SLOTS)):
-            raise ValueError(f"q_des has shape {q_des.shape}; expected ({self.steps}, {len(DOF_SLOTS)})")
-        if not np.all(np.isfinite(q_des)):
-            raise ValueError("q_des holds NaN or inf: check the CPG parameters")
+        q_des = trial_input(q_des, self.steps, sensing)
         self.reset()
         m, d = self.model, self.data
         steps, whole = self.steps, self.substeps - 1

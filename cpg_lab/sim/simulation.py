@@ -60,6 +60,18 @@ class TrialRecord:
         return cols
 
 
+def trial_input(q_des, steps: int, sensing: str) -> np.ndarray:
+    """A trial's q_des (steps × 4, rad) as floats, and its sensing, checked (ValueError naming what is wrong)."""
+    if sensing not in SENSING:
+        raise ValueError(f"sensing={sensing!r}: use one of {', '.join(SENSING)}")
+    q_des = np.asarray(q_des, dtype=float)
+    if q_des.shape != (steps, len(DOF_SLOTS)):
+        raise ValueError(f"q_des has shape {q_des.shape}; expected ({steps}, {len(DOF_SLOTS)})")
+    if not np.all(np.isfinite(q_des)):
+        raise ValueError("q_des holds NaN or inf: check the CPG parameters")
+    return q_des
+
+
 class Simulation:
     """Built from the composed run config (its hand, object, controller and task nodes)."""
 
@@ -150,14 +162,8 @@ class Simulation:
         The loop is plain Python over lists with the client's functions bound once: at four DOFs and
         a few µs of physics per sub-step, numpy's per-call cost and BulletClient's per-attribute
         partials would be most of the time (benchmarks/bench_physics.py)."""
-        if sensing not in SENSING:
-            raise ValueError(f"sensing={sensing!r}: use one of {', '.join(SENSING)}")
+        q_des = trial_input(q_des, self.steps, sensing)
         full = sensing == "full"
-        q_des = np.asarray(q_des, dtype=float)
-        if q_des.shape != (self.steps, len(DOF_SLOTS)):
-            raise ValueError(f"q_des has shape {q_des.shape}; expected ({self.steps}, {len(DOF_SLOTS)})")
-        if not np.all(np.isfinite(q_des)):
-            raise ValueError("q_des holds NaN or inf: check the CPG parameters")
         self.reset()
         c, hand, body, obj = self.client, self.hand, self.hand.body, self.object.body
         movable, dof_joints, dof_idx = hand.movable, hand.dof_joints, self._dof_in_movable
