@@ -6,14 +6,12 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
-from dataclasses import fields
 
 import numpy as np
 import pytest
 
 from conftest import HANDS, OBJECTS, ROOT, compose_config
 from cpg_lab.config.errors import ConfigError, PhysicsDiverged
-from cpg_lab.config.schema import ObjectConfig
 from cpg_lab.sim.engines import ENGINES, make_simulation
 from cpg_lab.sim.objects import object_mass_and_inertia
 
@@ -308,16 +306,11 @@ def test_a_damped_hinge_decays_exponentially(make, engine):
     assert angle == pytest.approx(5.0 * inertia / b * (1 - decay), rel=0.01)
 
 
-HINGE_FRICTION_IN_SCHEMA = "hinge_friction" in {f.name for f in fields(ObjectConfig)}
-
-
 @pytest.mark.parametrize("engine", ENGINES)
 def test_a_hinge_with_coulomb_friction_decelerates_uniformly_then_stops(make, engine):
     """object.hinge_friction τ (N·m): ω(t) = ω0 − τ t / I until it stops at ω0 I / τ, then stays still."""
-    if engine == "pybullet" and not HINGE_FRICTION_IN_SCHEMA:
-        pytest.skip("object.hinge_friction is not in this tree's schema, so PyBullet has no Coulomb hinge yet")
     tau = 2.0e-5
-    sim = make(engine, FAR, f"{'' if HINGE_FRICTION_IN_SCHEMA else '+'}object.hinge_friction={tau}")
+    sim = make(engine, FAR, f"object.hinge_friction={tau}")
     inertia = hinge_inertia(sim)
     _, velocity = spin(sim, engine, 5.0, 1.0)
     print(f"{engine}: ω(1 s) {velocity:.4f} rad/s (law {5 - tau / inertia:.4f}), stops at {5 * inertia / tau:.2f} s")

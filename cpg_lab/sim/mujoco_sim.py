@@ -19,7 +19,6 @@ import xml.etree.ElementTree as ET
 
 import mujoco
 import numpy as np
-from omegaconf import OmegaConf
 
 from cpg_lab.config.errors import ConfigError, PhysicsDiverged
 from cpg_lab.sim.objects import object_mass_and_inertia
@@ -41,11 +40,6 @@ def _keep_warning(message: str) -> None:
 # Unhandled, MuJoCo prints each warning and appends it to MUJOCO_LOG.TXT in the working directory; the
 # one a trial can raise (unusable accelerations) becomes PhysicsDiverged's one line instead.
 mujoco.set_mju_user_warning(_keep_warning)
-
-
-def hinge_friction(obj_cfg) -> float:
-    """object.hinge_friction (N·m, Coulomb), 0 where the config has no such key."""
-    return float(OmegaConf.select(obj_cfg, "hinge_friction", default=0.0) or 0.0)
 
 
 def pybullet_scene_config(cfg):
@@ -92,8 +86,6 @@ class MujocoSimulation:
                            ("cone", ("pyramidal", "elliptic"))):
             if str(phys[key]).lower() not in names:
                 raise ConfigError(f"physics.{key}={phys[key]!r}: use one of {', '.join(names)}")
-        if hinge_friction(cfg.object) < 0:
-            raise ConfigError(f"object.hinge_friction={hinge_friction(cfg.object)}: must be ≥ 0 (N·m)")
         self.cfg = cfg
         self.scene = Simulation(pybullet_scene_config(cfg))  # validates hand, object and placement
         self.hand, self.object = self.scene.hand, self.scene.object
@@ -189,7 +181,7 @@ class MujocoSimulation:
                                        inertia=inertia.tolist(), ipos=[0, 0, 0], iquat=[1, 0, 0, 0],
                                        explicitinertial=True)
         body.add_joint(name="hinge", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
-                       damping=float(obj_cfg.hinge_damping), frictionloss=hinge_friction(obj_cfg))
+                       damping=float(obj_cfg.hinge_damping), frictionloss=float(obj_cfg.hinge_friction))
         kind, size = {"sphere": (mujoco.mjtGeom.mjGEOM_SPHERE, [s, 0, 0]),
                       "cylinder": (mujoco.mjtGeom.mjGEOM_CYLINDER, [s, h / 2, 0]),
                       "cube": (mujoco.mjtGeom.mjGEOM_BOX, [s / 2] * 3)}[obj_cfg.shape]
