@@ -393,11 +393,11 @@ def test_a_mujoco_run_through_the_app_leaves_a_folder_the_analysis_draws(tmp_pat
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("hand", HANDS)
 def test_recorded_contact_force_is_the_sum_of_the_contacts_normal_forces(make, engine, hand):
-    """The index pressed on a heavily damped hinge: force.index of the record's last row is the sum of
+    """The index pressed on a hinge held by Coulomb friction: force.index of the record's last row is the sum of
     the normal forces of the index's contacts with the object, read from the engine anew. MuJoCo's row
     holds the forces of the step's last sub-step and the engine is read at the state after it, so there
     the object must be at rest for the two to be comparable."""
-    sim = make(engine, f"hand={hand}", "object=cylinder_large", "object.hinge_damping=100.0")
+    sim = make(engine, f"hand={hand}", "object=cylinder_large", "object.hinge_friction=1.0")
     out = np.zeros((STEPS, 4))
     out[:, 0] = 1.0
     rec = sim.run_trial(sim.hand.out_to_q_des(out))
@@ -408,7 +408,7 @@ def test_recorded_contact_force_is_the_sum_of_the_contacts_normal_forces(make, e
           f"object turned {rec.object_angle[-1] - rec.object_angle[-50]:.2e} rad in the last 0.5 s")
     assert rec.contact[-1] in (1, 3)
     if engine == "mujoco":
-        assert abs(rec.object_angle[-1] - rec.object_angle[-50]) < 1e-3
+        assert abs(rec.object_angle[-1] - rec.object_angle[-50]) < 1e-2  # a creep, MuJoCo's friction being soft
     assert rec.force_index[-1] == pytest.approx(normal, rel=0.02)
 
 

@@ -6,7 +6,8 @@ physics:
   # Per hand, the largest step (a divisor of the 10 ms control step) at which tracking, the blocked
   # finger's torque balance, the random-target range bound and the 1° coupling and holding tolerances of
   # tests/test_engines.py hold (docs/physics.md, "MuJoCo", gives the measurements): the iCub's light
-  # thumb needs 2.5 ms (at 5 ms its held abduction drifts 2.0°, its coupled PIP 1.5°), the DLR 5 ms.
+  # thumb needs 2.5 ms (at 5 ms its coupled index DIP strays 2.3°, its motor-held thumb abduction
+  # 2.0°), the DLR 5 ms (at 10 ms its coupled DIP strays 2.0°).
   timestep:
     icub: 0.0025
     dlr: 0.005
@@ -26,7 +27,7 @@ physics:
   # are hard with an ERP instead; there is no one-to-one translation.
   solref: [0.02, 1.0]
   solimp: [0.9, 0.95, 0.001, 0.5, 2.0]
-  # The coupled distal joints and the held joints are equality constraints, as stiff as the step
+  # The coupled distal joints (and held joints, with hand.held_as: motor) are equality constraints, as stiff as the step
   # allows: MuJoCo raises a time constant below two steps to two steps (5 ms at 2.5 ms, 10 ms at 5 ms).
   equality_solref: [0.005, 1.0]
   equality_solimp: [0.9, 0.95, 0.001, 0.5, 2.0]

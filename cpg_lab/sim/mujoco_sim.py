@@ -21,7 +21,7 @@ import mujoco
 import numpy as np
 
 from cpg_lab.config.errors import ConfigError, PhysicsDiverged
-from cpg_lab.sim.objects import object_mass_and_inertia
+from cpg_lab.sim.objects import object_mass_and_inertia, validate_object
 from cpg_lab.sim.simulation import Simulation, TrialRecord, trial_input
 
 # Collision bits: the hand touches the object (and a test's walls), never itself (as on PyBullet).
@@ -43,10 +43,14 @@ mujoco.set_mju_user_warning(_keep_warning)
 
 
 def pybullet_scene_config(cfg):
-    """The run config with PyBullet's step and solver set (to 1): the scene is loaded, never stepped."""
+    """The run config with PyBullet's step and solver set (to 1) and a free hinge: the scene is loaded,
+    never stepped, so PyBullet's limit on an explicit hinge damper's step does not apply (MuJoCo takes
+    the hinge's damping implicitly)."""
     scene = cfg.copy()
     scene.hand.substeps = 1
     scene.controller.solver_iterations = 1
+    scene.object.hinge_damping = 0.0
+    scene.object.hinge_friction = 0.0
     return scene
 
 
@@ -86,6 +90,7 @@ class MujocoSimulation:
                            ("cone", ("pyramidal", "elliptic"))):
             if str(phys[key]).lower() not in names:
                 raise ConfigError(f"physics.{key}={phys[key]!r}: use one of {', '.join(names)}")
+        validate_object(cfg.object)
         self.cfg = cfg
         self.scene = Simulation(pybullet_scene_config(cfg))  # validates hand, object and placement
         self.hand, self.object = self.scene.hand, self.scene.object
@@ -325,7 +330,8 @@ class MujocoSimulation:
                               "controller.armature_factor")
 
     def reward(self, rec: TrialRecord) -> float:
-        return Simulation.reward(self, rec)
+        """As on PyBullet (the scene's: the same task node)."""
+        return self.scene.reward(rec)
 
     # -- pictures -----------------------------------------------------------------------------
     def render_pose(self, q_all: dict[str, float], object_angle: float, width: int = 320,
