@@ -374,7 +374,8 @@ def test_a_mujoco_run_through_the_app_leaves_a_folder_the_analysis_draws(tmp_pat
     res = run_py(["physics=mujoco", f"hand={hand}", "trials=20", "progress=none"], tmp_path)
     assert res.returncode == 0, res.stderr[-3000:]
     [folder] = [p.parent for p in (tmp_path / "outputs" / "runs").rglob("result.json")]
-    for name in ("result.json", "trials.parquet", "checkpoint.pkl", "run.log", ".hydra/config.yaml",
+    from cpg_lab.app.outputs import CHECKPOINT
+    for name in ("result.json", "trials.parquet", CHECKPOINT, "run.log", ".hydra/config.yaml",
                  "run_config/identity.yaml", "rollouts/trial_000000.parquet", "rollouts/trial_000019.parquet"):
         assert (folder / name).is_file(), name
     assert "engine: mujoco" in (folder / "run_config" / "identity.yaml").read_text()
