@@ -19,3 +19,8 @@ seed: 0
 trials: 5000
 checkpoint_every: 250
 rollout_trials: [0, -1]
+# The paper's task (docs/calibration.md): the hinge resists with Coulomb friction, chosen by the calibration's
+# rule; the reward stays the rotation in radians (task.reward_unit), which the same protocol chose. Without
+# this key (the schema's 0) the hinge is free, as in +experiment=free_hinge and the free-hinge reference runs.
+object:
+  hinge_friction: 0.01

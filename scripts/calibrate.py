@@ -72,10 +72,13 @@ def choose(cells: pd.DataFrame) -> tuple[float, str]:
     both = per[per.H1 & per.H2]
     if len(both):
         return float(both.index.min()), "meets H1 and H2 on every cell"
-    h1 = per[per.H1]
+    h1 = per[per.H1].worst_coast.dropna()
     if len(h1):
-        return float(h1.worst_coast.idxmin()), "no value meets H2 on every cell: the H1 value with the least coast"
-    return float(per.worst_coast.idxmin()), "no value meets H1 on every cell: the least coast"
+        return float(h1.idxmin()), "no value meets H2 on every cell: the H1 value with the least coast"
+    turning = per.worst_coast.dropna()
+    if len(turning):
+        return float(turning.idxmin()), "no value meets H1 on every cell: the least coast"
+    return math.nan, "no rhythm turned any object a quarter turn: nothing to choose"
 
 
 def reward_unit(trials: pd.DataFrame, friction: float) -> pd.DataFrame:

@@ -20,6 +20,16 @@ trials: 5000
 eval_every: 250
 curriculum:
   held_out: sphere_medium
+  objects:  # every object sits on the run's hinge (conf/config.yaml)
+    sphere_small: {hinge_friction: "${object.hinge_friction}"}
+    sphere_medium: {hinge_friction: "${object.hinge_friction}"}
+    sphere_large: {hinge_friction: "${object.hinge_friction}"}
+    cylinder_small: {hinge_friction: "${object.hinge_friction}"}
+    cylinder_medium: {hinge_friction: "${object.hinge_friction}"}
+    cylinder_large: {hinge_friction: "${object.hinge_friction}"}
+    cube_small: {hinge_friction: "${object.hinge_friction}"}
+    cube_medium: {hinge_friction: "${object.hinge_friction}"}
+    cube_large: {hinge_friction: "${object.hinge_friction}"}
 hydra:
   sweeper:
     params:

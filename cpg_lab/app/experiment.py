@@ -106,7 +106,8 @@ class Experiment:
         if obj is self.cfg.object:
             return self.cfg
         one = self.cfg.copy()
-        one.object = obj
+        # resolved first: its values may name the run's object (the hinge, conf/experiment/across_objects.yaml)
+        one.object = OmegaConf.merge(one.object, OmegaConf.to_container(obj, resolve=True))
         return one
 
     def act(self, name: str, y: np.ndarray, sensing: str = "full"):
