@@ -256,7 +256,7 @@ def test_same_trajectory_gives_bit_identical_records(make, engine, hand):
     sim.run_trial(sim.hand.out_to_q_des(np.random.default_rng(0).random((STEPS, 4))))
     after_other = sim.run_trial(q_a)
     fresh = make(engine, f"hand={hand}", "object=cube_small").run_trial(q_a)
-    assert abs(first.rotation) > 0.1  # the trajectory touches the object, so contacts are exercised
+    assert first.contact.any()  # the trajectory touches the object, so contacts are exercised
     for other in (again, after_other, fresh):
         for name, col in first.columns().items():
             assert np.array_equal(col, other.columns()[name]), name
@@ -264,12 +264,15 @@ def test_same_trajectory_gives_bit_identical_records(make, engine, hand):
 
 def test_engines_agree_on_what_a_trial_does(make):
     """Not a bound on one engine: the same sweep on both turns the object the same way, by a similar
-    amount, with the index in contact for a similar share of the trial (docs/physics.md, "MuJoCo")."""
+    amount, with the index in contact for a similar share of the trial (docs/physics.md, "MuJoCo") — on the
+    free hinge: under the calibrated hinge friction the engines part (the iCub's sweep turns 1.55 rad on
+    PyBullet, 4.22 on MuJoCo), which is the engines' business to calibrate, each by the same protocol."""
     sweep = np.zeros((STEPS, 4))
     sweep[:, 0] = 0.5 - 0.5 * np.cos(2 * np.pi * 2 * T)
     sweep[:, 1] = 0.5 + 0.5 * np.sin(2 * np.pi * 2 * T)
     for hand in HANDS:
-        recs = {e: (s := make(e, f"hand={hand}", "object=sphere_medium")).run_trial(s.hand.out_to_q_des(sweep))
+        recs = {e: (s := make(e, f"hand={hand}", "object=sphere_medium", "object.hinge_friction=0")).run_trial(
+            s.hand.out_to_q_des(sweep))
                 for e in ENGINES}
         rot = {e: r.rotation for e, r in recs.items()}
         share = {e: 1 - r.contact_fractions()["contact.none"] for e, r in recs.items()}
@@ -286,7 +289,7 @@ def hinge_inertia(sim) -> float:
 
 @pytest.mark.parametrize("engine", ENGINES)
 def test_a_free_hinge_keeps_spinning_past_two_pi(make, engine):
-    sim = make(engine, FAR)
+    sim = make(engine, FAR, "object.hinge_friction=0")
     angle, velocity = spin(sim, engine, 5.0, 3.0)
     assert velocity == pytest.approx(5.0, rel=1e-3)
     assert angle == pytest.approx(15.0, rel=1e-2)  # unwrapped: 15 rad, not 15 − 2·2π
@@ -296,7 +299,7 @@ def test_a_free_hinge_keeps_spinning_past_two_pi(make, engine):
 def test_a_damped_hinge_decays_exponentially(make, engine):
     """object.hinge_damping b (N·m·s/rad): ω(t) = ω0 exp(−b t / I), angle ω0 I/b (1 − exp(−b t / I))."""
     b = 1.0e-5
-    sim = make(engine, FAR, f"object.hinge_damping={b}")
+    sim = make(engine, FAR, "object.hinge_friction=0", f"object.hinge_damping={b}")
     inertia = hinge_inertia(sim)
     angle, velocity = spin(sim, engine, 5.0, 2.0)
     decay = math.exp(-b * 2.0 / inertia)

@@ -28,7 +28,7 @@ STOP = 0.047  # s: the friction test's stopping time
 @pytest.fixture(scope="module")
 def configs():
     """(hand, object) → composed config; and hand → its physics step, as Simulation computes it."""
-    cfgs = {(hand, obj): compose_config([f"hand={hand}", f"object={obj}"]) for hand in HANDS for obj in OBJECTS}
+    cfgs = {(hand, obj): compose_config([f"hand={hand}", f"object={obj}", "object.hinge_friction=0"]) for hand in HANDS for obj in OBJECTS}
     steps = {hand: cfgs[hand, OBJECTS[0]].controller.control_dt / cfgs[hand, OBJECTS[0]].hand.substeps
              for hand in HANDS}
     return cfgs, steps

@@ -1,4 +1,5 @@
-"""The physics against physics, with the real PyBullet (issue 2)."""
+"""PyBullet-specific physics: the model it loads (frozen joints, capsules, the contact filter, no gravity),
+the URDFs, learning sensing, bad input. The laws both engines must obey are in tests/test_engines.py."""
 from __future__ import annotations
 
 import math
@@ -23,132 +24,6 @@ def sine(freq=1.0, slots=range(4), phase=0.0):
     for i in slots:
         out[:, i] = 0.5 - 0.5 * np.cos(2 * np.pi * freq * T + phase)
     return out
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("hand", HANDS)
-def test_random_trajectories_stay_stable_and_in_range(make_sim, hand):
-    """Uniform random targets every 10 ms over each DOF's whole range: the hardest input there is."""
-    rng = np.random.default_rng(1)
-    worst = 0.0
-    for obj in OBJECTS:
-        sim = make_sim(f"hand={hand}", f"object={obj}")
-        h = sim.hand
-        rec = sim.run_trial(h.out_to_q_des(rng.random((STEPS, 4))), record_joints=True)
-        assert np.all(np.isfinite(rec.q)) and np.all(np.isfinite(rec.object_angle))
-        past = np.maximum(h.q_min - rec.q, rec.q - h.q_max).max()
-        worst = max(worst, past)
-        for name, angles in rec.extra["joints"].items():  # coupled and held joints too
-            assert np.all(np.isfinite(angles)), name
-    assert math.degrees(worst) < 3.0, f"{hand}: a DOF went {math.degrees(worst):.1f}° past its range"
-
-
-@pytest.mark.parametrize("hand", HANDS)
-def test_free_space_tracking_is_no_worse_than_the_gains_lag(make_sim, hand):
-    """A 1 Hz sine over each DOF's range: the RMS error (after the first period) is at most what a
-    first-order lag of Kd/Kp implies: amplitude A ωτ/√(1+ω²τ²), RMS that /√2, plus 20%."""
-    sim = make_sim(f"hand={hand}", FAR)
-    rec = sim.run_trial(sim.hand.out_to_q_des(sine()))
-    err = np.degrees(rec.q - rec.q_des)[100:]
-    rms = np.sqrt(np.mean(err**2, axis=0))
-    w = 2 * np.pi
-    for i, dof in enumerate(sim.hand.dofs):
-        tau = dof.kd / dof.kp
-        amplitude = math.degrees(dof.q_max - dof.q_min) / 2
-        bound = amplitude * w * tau / math.sqrt(1 + (w * tau) ** 2) / math.sqrt(2)
-        print(f"{hand} {dof.slot}: RMS {rms[i]:.2f}° (lag bound {bound:.2f}°)")
-        assert rms[i] <= 1.2 * bound, f"{hand} {dof.slot}: RMS {rms[i]:.2f}° > lag bound {bound:.2f}°"
-
-
-@pytest.mark.parametrize("hand", HANDS)
-def test_blocked_finger_pushes_with_the_laws_torque(make_sim, hand):
-    """The index flexes against a fixed box: at rest, the moment of the contact forces (normal and
-    friction) about the PIP axis balances the PD law's Kp (q_des − q) (g(q) cancels the links' weight)."""
-    sim = make_sim(f"hand={hand}", FAR)
-    c, h = sim.client, sim.hand
-    pip = h.dof_joints[0]
-    # A wall just above the medial phalanx, so the finger stops after a few degrees of flexion.
-    medial = h.link_index["index_medial"]
-    sim.reset()
-    pos = np.asarray(c.getLinkState(h.body, medial)[4])
-    r = float(h.cfg.scale) * (0.006 if hand == "icub" else 0.010)
-    half = [0.02, 0.005, 0.005]
-    wall = c.createMultiBody(baseMass=0, baseCollisionShapeIndex=c.createCollisionShape(c.GEOM_BOX, halfExtents=half),
-                             basePosition=(pos + [0, 0, r + 0.003 + half[2]]).tolist())
-    sim._start_state = c.saveState()
-    out = np.zeros((STEPS, 4))
-    out[:, 0] = 1.0
-    rec = sim.run_trial(h.out_to_q_des(out))
-    q, q_des = rec.q[-1, 0], rec.q_des[-1, 0]
-    assert q_des - q > math.radians(30), "the wall did not block the finger"
-    joint_pos = np.asarray(c.getLinkState(h.body, pip)[4])  # link frame origin = the PIP joint
-    axis = np.asarray(c.getMatrixFromQuaternion(c.getLinkState(h.body, pip)[5])).reshape(3, 3)[:, 0]
-    moment, force = 0.0, 0.0
-    for pt in c.getContactPoints(bodyA=h.body, bodyB=wall):
-        # Normal force along the normal on B (the wall), which points towards A (the finger), plus friction.
-        f = pt[9] * np.asarray(pt[7]) + pt[10] * np.asarray(pt[11]) + pt[12] * np.asarray(pt[13])
-        moment += float(np.dot(np.cross(np.asarray(pt[5]) - joint_pos, f), axis))
-        force += pt[9]
-    law = rec.torque[-1, 0]
-    print(f"{hand}: law torque {law:.4f} N·m, Kp·e {sim.kp[0] * (q_des - q):.4f}, contact moment {moment:.4f} N·m, "
-          f"contact force {force:.2f} N")
-    assert abs(law - sim.kp[0] * (q_des - q)) < 0.15 * abs(law)  # g(q) and q̇ are small at rest
-    assert moment == pytest.approx(-sim.kp[0] * (q_des - q), rel=0.02)
-    assert 1.0 < force < 100.0, f"contact force {force:.1f} N is not a finger's"
-
-
-def test_spun_object_keeps_spinning_past_two_pi(make_sim):
-    sim = make_sim(FAR)
-    c, obj = sim.client, sim.object
-    sim.reset()
-    c.resetJointState(obj.body, 0, 0.0, 5.0)
-    for _ in range(300 * sim.substeps):
-        c.stepSimulation()
-    angle, velocity = obj.angle(), c.getJointState(obj.body, 0)[1]
-    assert velocity == pytest.approx(5.0, rel=1e-3)
-    assert angle == pytest.approx(15.0, rel=1e-2)  # unwrapped: 15 rad, not 15 − 2·2π
-
-
-@pytest.mark.parametrize("hand", HANDS)
-def test_coupled_joints_follow_their_driver(make_sim, hand):
-    sim = make_sim(f"hand={hand}", "object=sphere_small")
-    rec = sim.run_trial(sim.hand.out_to_q_des(sine(freq=2.0)), record_joints=True)
-    joints = rec.extra["joints"]
-    assert sim.hand.cfg.couplings
-    for c in sim.hand.cfg.couplings:
-        gap = np.degrees(np.abs(joints[c.joint] - c.ratio * joints[c.master])).max()
-        print(f"{hand} {c.joint} follows {c.master} within {gap:.3f}°")
-        assert gap < 1.0
-
-
-@pytest.mark.parametrize("hand", HANDS)
-def test_same_trajectory_gives_bit_identical_records(make_sim, hand):
-    sim = make_sim(f"hand={hand}", "object=cube_small")
-    a = sine(freq=2.0)
-    a[:, 1] = 0.5 + 0.5 * np.sin(2 * np.pi * 2 * T)
-    q_a = sim.hand.out_to_q_des(a)
-    first = sim.run_trial(q_a)
-    again = sim.run_trial(q_a)
-    sim.run_trial(sim.hand.out_to_q_des(np.random.default_rng(0).random((STEPS, 4))))
-    after_other = sim.run_trial(q_a)
-    fresh = make_sim(f"hand={hand}", "object=cube_small").run_trial(q_a)
-    assert abs(first.rotation) > 0.1  # the trajectory touches the object, so contacts are exercised
-    for other in (again, after_other, fresh):
-        for name, col in first.columns().items():
-            assert np.array_equal(col, other.columns()[name]), name
-
-
-@pytest.mark.parametrize("hand", HANDS)
-def test_index_sweep_turns_the_object_and_fingers_away_do_not(make_sim, hand):
-    sim = make_sim(f"hand={hand}", "object=sphere_medium")
-    sweep = np.zeros((STEPS, 4))
-    sweep[:, 0] = 0.5 - 0.5 * np.cos(2 * np.pi * 2 * T)
-    sweep[:, 1] = 0.5 + 0.5 * np.sin(2 * np.pi * 2 * T)
-    turned = sim.run_trial(sim.hand.out_to_q_des(sweep))
-    still = sim.run_trial(sim.hand.out_to_q_des(np.zeros((STEPS, 4))))
-    print(f"{hand}: sweep turns {turned.rotation:.2f} rad, still {still.rotation:.2e}")
-    assert abs(turned.rotation) > 1.0
-    assert still.rotation == 0.0 and not still.contact.any()
 
 
 def test_hand_scale_scales_the_fingers(make_sim):
@@ -223,9 +98,9 @@ def test_no_gravity_tracks_as_compensated_gravity(make_sim, hand):
 
 
 def test_gravity_exerts_no_moment_about_the_hinge(make_sim):
-    """The hinge is the world's z axis: under gravity a spun object keeps its speed as without it."""
+    """The hinge is the world's z axis: under gravity a spun object on a free hinge keeps its speed."""
     for extra in ((), ("controller.gravity=[0,0,-9.81]",)):
-        sim = make_sim(FAR, "object=cube_large", *extra)
+        sim = make_sim(FAR, "object=cube_large", "object.hinge_friction=0", *extra)
         sim.reset()
         sim.client.resetJointState(sim.object.body, 0, 0.0, 3.0)
         for _ in range(100 * sim.substeps):
