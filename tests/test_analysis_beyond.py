@@ -1,4 +1,4 @@
-"""analysis/ beyond the paper (issue 7): several learners side by side, runs that differ in hand size or
+"""analysis/ beyond the paper: several learners side by side, runs that differ in hand size or
 thumb opposition kept apart, and learning across objects (analysis/across_objects.py) — on synthetic
 run folders with known numbers, and on one small real curriculum run beside a real per-object run."""
 

@@ -1,4 +1,4 @@
-"""The analysis on real outputs: a smoke sweep made by run.py, plus an interrupted run (issue 5)."""
+"""The analysis on real outputs: a smoke sweep made by run.py, plus an interrupted run."""
 from __future__ import annotations
 
 import json

@@ -1,4 +1,4 @@
-"""The Hydra app with the real Hydra, in real subprocesses (issue 4)."""
+"""The Hydra app with the real Hydra, in real subprocesses."""
 from __future__ import annotations
 
 import json

@@ -1,4 +1,4 @@
-"""analysis/claims.py (SPEC §5 claims 1–4): the checks on tables whose answers are known — the
+"""analysis/claims.py (the paper's claims 1–4, docs/reproduction.md): the checks on tables whose answers are known — the
 paper's own Tables 3–4, made-up cells built to pass or fail each check — and through draw_all on
 synthetic run folders, an ablation's levels apart."""
 

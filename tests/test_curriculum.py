@@ -1,4 +1,4 @@
-"""Learning across objects: one network on several objects, one held out (issue 7, part 3)."""
+"""Learning across objects: one network on several objects, one held out."""
 from __future__ import annotations
 
 import json

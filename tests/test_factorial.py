@@ -1,4 +1,4 @@
-"""analysis/factorial.py: the size × thumb-opposition 2 × 2 (issue 7) on synthetic run folders with known
+"""analysis/factorial.py: the size × thumb-opposition 2 × 2 on synthetic run folders with known
 effects, and on a small real sweep of +experiment=opposition_vs_size."""
 
 from __future__ import annotations

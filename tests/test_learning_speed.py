@@ -1,4 +1,4 @@
-"""analysis/learning_speed.py (SPEC §5 claim 4): learning speed and CPG-H's gate mixtures, on
+"""analysis/learning_speed.py (the paper's claim 4, docs/reproduction.md): learning speed and CPG-H's gate mixtures, on
 synthetic run folders whose curves and gates are known, and on a downsampled copy of them."""
 
 from __future__ import annotations

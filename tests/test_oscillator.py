@@ -33,7 +33,7 @@ def test_amplitude_converges_to_R_critically_damped_without_overshoot():
     assert np.all(np.diff(r, axis=0) >= 0)                     # monotone: no oscillation
     assert np.all(r <= R * (1 + 1e-12))                        # no overshoot
     np.testing.assert_allclose(r[-1], R, rtol=1e-6)            # converged
-    # critically damped, not overdamped: 95 % of R within half a second (the SPEC measured step 46)
+    # critically damped, not overdamped: 95 % of R within half a second (step 46 with explicit Euler at a = 20)
     first_95 = np.argmax(r >= 0.95 * R, axis=0)
     assert np.all((first_95 >= 40) & (first_95 <= 50))
     # a slower (overdamped-like) gain would not get there by then

@@ -236,7 +236,7 @@ def test_a_physics_step_at_which_the_pd_blows_up_is_detected(make_sim):
 
 
 def test_divergence_names_what_tripped_and_where(make_sim):
-    """The one line a diverged run stops with says which check tripped, on which DOF (SPEC: bad input)."""
+    """The one line a diverged run stops with says which check tripped, on which DOF."""
     sim = make_sim("hand=dlr")
     h = sim.hand
     q, qd = (h.q_min + h.q_max) / 2, np.zeros(4)

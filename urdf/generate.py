@@ -1,4 +1,4 @@
-"""Writes urdf/icub_hand.urdf and urdf/dlr_hit_hand2.urdf from the published numbers (SPEC §3).
+"""Writes urdf/icub_hand.urdf and urdf/dlr_hit_hand2.urdf from the published numbers (docs/physics.md).
 
 Run `python urdf/generate.py` after changing a number here; the URDFs are committed so that the
 project loads them as plain files. Our own frames (not the robots'): hand frame at the palm centre,
