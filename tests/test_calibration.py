@@ -45,6 +45,7 @@ def test_the_reward_unit_is_nearest_the_papers_scale_on_the_calibration_cell():
     assert units.log_ratio.idxmin() == "turn" and units.loc["turn", "log_ratio"] == pytest.approx(0.0)
 
 
+@pytest.mark.slow
 def test_a_small_calibration_runs_for_real_and_resumes(tmp_path):
     args = [sys.executable, str(ROOT / "scripts" / "calibrate.py"), "--hands", "dlr", "--frictions", "0.01",
             "--samples", "2", "--out", str(tmp_path)]

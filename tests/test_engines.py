@@ -137,6 +137,7 @@ def test_free_space_tracking_is_no_worse_than_the_gains_lag(make, engine, hand):
         assert rms[i] <= 1.2 * bound, f"{engine} {hand} {dof.slot}: RMS {rms[i]:.2f}° > 1.2 × {bound:.2f}°"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("hand", HANDS)
 def test_blocked_finger_pushes_with_the_laws_torque(make, engine, hand):
@@ -171,6 +172,7 @@ def test_blocked_finger_pushes_with_the_laws_torque(make, engine, hand):
     assert 1.0 < force < 100.0, f"contact force {force:.1f} N is not a finger's"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("hand", HANDS)
 def test_random_trajectories_stay_stable_and_in_range(make, engine, hand):
@@ -188,6 +190,7 @@ def test_random_trajectories_stay_stable_and_in_range(make, engine, hand):
     assert math.degrees(worst) < 3.0, f"{engine} {hand}: a DOF went {math.degrees(worst):.1f}° past its range"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("hand", HANDS)
 def test_index_sweep_turns_the_object_and_fingers_away_do_not(make, engine, hand):
@@ -205,6 +208,7 @@ def test_index_sweep_turns_the_object_and_fingers_away_do_not(make, engine, hand
 
 
 # -- couplings, held joints, determinism ------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("hand", HANDS)
 def test_coupled_joints_follow_their_driver(make, engine, hand):
@@ -244,6 +248,7 @@ def test_fixed_opposition_holds_the_thumb_and_frees_its_abduction(make, engine):
     assert np.ptp(np.degrees(rec.extra["joints"]["thumb_aa"])) > 20
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("hand", HANDS)
 def test_same_trajectory_gives_bit_identical_records(make, engine, hand):
@@ -262,6 +267,7 @@ def test_same_trajectory_gives_bit_identical_records(make, engine, hand):
             assert np.array_equal(col, other.columns()[name]), name
 
 
+@pytest.mark.slow
 def test_engines_agree_on_what_a_trial_does(make):
     """Not a bound on one engine: the same sweep on both turns the object the same way, by a similar
     amount, with the index in contact for a similar share of the trial (docs/physics.md, "MuJoCo") — on the
@@ -361,6 +367,7 @@ def run_py(args, cwd):
                           timeout=600)
 
 
+@pytest.mark.slow
 def test_bad_engine_through_the_app_is_one_line(tmp_path):
     res = run_py(["physics=bullet"], tmp_path)
     assert res.returncode != 0 and "Could not find 'physics/bullet'" in res.stderr
@@ -372,6 +379,7 @@ def test_bad_engine_through_the_app_is_one_line(tmp_path):
         (tmp_path / "outputs").rglob("trials.parquet"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("hand", HANDS)
 def test_a_mujoco_run_through_the_app_leaves_a_folder_the_analysis_draws(tmp_path, hand):
     res = run_py(["physics=mujoco", f"hand={hand}", "trials=20", "progress=none"], tmp_path)
@@ -416,6 +424,7 @@ def test_recorded_contact_force_is_the_sum_of_the_contacts_normal_forces(make, e
     assert rec.force_index[-1] == pytest.approx(normal, rel=0.02)
 
 
+@pytest.mark.slow
 def test_the_engine_benchmark_runs(tmp_path):
     """benchmarks/bench_engines.py on its smallest workload (its timings are read by hand, not asserted)."""
     res = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_engines.py"), "--trials", "1",

@@ -190,6 +190,7 @@ def test_the_refused_damper_is_unstable(configs):
     assert abs(omegas[1]) == pytest.approx(100.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, needle", [
     (["object.hinge_friction=-0.001"], "error: object.hinge_friction=-0.001: must be ≥ 0"),
     (["object.hinge_damping=-0.001"], "error: object.hinge_damping=-0.001: must be ≥ 0"),

@@ -153,6 +153,7 @@ def test_learning_sensing_gives_the_rollouts_reward_and_contacts(make_sim, hand)
         light.columns()
 
 
+@pytest.mark.slow
 def test_the_unreachable_links_never_touch_the_object(make_sim):
     """The filtered pairs are ones that cannot touch: with the filter off, random trials on every object
     never bring the palm or the middle finger into contact."""
