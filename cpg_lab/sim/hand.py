@@ -109,10 +109,11 @@ class Hand:
         # weighs them the same either way, so freezing a joint leaves the mass distribution unchanged.
         self.behind_joints = self.movable + [self.joint_index[j] for j in self.held_names
                                              if self.joint_index[j] not in self.movable]
+        self.base_link = client.getBodyInfo(self.body)[0].decode()
         for key, link in [(f"hand.finger_links.{f}", link) for f, ls in hand_cfg.finger_links.items() for link in ls] + \
                 [(f"hand.tips.{f}", link) for f, link in hand_cfg.tips.items()] + \
-                [("hand.unreachable_links", link) for link in hand_cfg.unreachable_links]:
-            if link not in self.link_index and link != self.base_link:
+                [("hand.unreachable_links", link) for link in hand_cfg.unreachable_links if link != self.base_link]:
+            if link not in self.link_index:
                 raise ConfigError(f"{key}: link {link!r} is not in {hand_cfg.urdf}")
         for finger in ("index", "thumb"):
             if finger not in hand_cfg.tips:
@@ -126,10 +127,6 @@ class Hand:
                                   f"{self.finger_of_link[self.link_id(link)]} (hand.finger_links), which touches "
                                   "the object: remove it from the list")
         self.unreachable = [self.link_id(link) for link in hand_cfg.unreachable_links]
-
-    @property
-    def base_link(self) -> str:
-        return self.client.getBodyInfo(self.body)[0].decode()
 
     def link_id(self, name: str) -> int:
         """PyBullet's index of a link by name; the base link is −1."""
