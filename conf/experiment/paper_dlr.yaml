@@ -1,5 +1,5 @@
 # @package _global_
-# Table 4 of the paper: the dlr hand × 9 objects × 4 CPGs, 5000 trials, 3 seeds (108 runs).
+# Table 4 of the paper: the dlr hand × 9 objects × 4 CPGs, 5000 trials, 5 seeds (180 runs).
 # python run.py +experiment=paper_dlr -m                    (add hydra/launcher=joblib for both cores)
 defaults:
   - override /hand: dlr
@@ -10,4 +10,4 @@ hydra:
     params:
       object: sphere_small,sphere_medium,sphere_large,cylinder_small,cylinder_medium,cylinder_large,cube_small,cube_medium,cube_large
       cpg: S,M,C,H
-      seed: 0,1,2
+      seed: 0,1,2,3,4
