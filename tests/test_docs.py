@@ -1,0 +1,50 @@
+"""The repository stands on its own: every relative link in its Markdown resolves, and no tracked text
+cites a document the repository does not contain (a contract outside it, a numbered tracker entry)."""
+from __future__ import annotations
+
+import re
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+LINK = re.compile(r"\]\(([^)\s#]+)(?:#[^)]*)?\)")
+OUTSIDE = re.compile(r"\bSPEC\b|\b[Ii]ssues? ?#?\d+")
+
+
+def tracked(*patterns: str) -> list[Path]:
+    try:
+        out = subprocess.run(["git", "ls-files", "-z", *patterns], cwd=ROOT, capture_output=True, check=True)
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip("not a git checkout")
+    return [ROOT / p for p in out.stdout.decode().split("\0") if p]
+
+
+def relative_links(text: str) -> list[str]:
+    return [t for t in LINK.findall(text) if not re.match(r"[a-z][a-z0-9+.-]*:", t)]
+
+
+def test_relative_links_are_parsed():
+    text = "see [a](docs/a.md), [b](../x/b.png#top), [c](https://example.org/c) and [d](mailto:d@e)"
+    assert relative_links(text) == ["docs/a.md", "../x/b.png"]
+
+
+def test_every_relative_link_in_the_markdown_resolves():
+    missing = [f"{md.relative_to(ROOT)} -> {target}"
+               for md in tracked("*.md") for target in relative_links(md.read_text(encoding="utf-8"))
+               if not (md.parent / target).exists()]
+    assert not missing, "links to nothing:\n" + "\n".join(missing)
+
+
+def test_nothing_cites_a_document_outside_the_repository():
+    assert OUTSIDE.search("as SPEC §3 says") and OUTSIDE.search("fixed in issue 12")
+    assert not OUTSIDE.search("Eq. 13 of the paper (Sect. 3); docs/physics.md")
+    hits = []
+    for path in tracked("*.py", "*.md", "*.yaml", "*.toml", "*.sh", "*.ipynb", "*.txt", ".ci/*"):
+        if "analysis/reference/" in path.relative_to(ROOT).as_posix() or path == Path(__file__).resolve():
+            continue
+        for n, line in enumerate(path.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
+            if OUTSIDE.search(line):
+                hits.append(f"{path.relative_to(ROOT)}:{n}: {line.strip()[:100]}")
+    assert not hits, "cites what the repository does not hold:\n" + "\n".join(hits)
