@@ -3,11 +3,16 @@ criteria from the finger probe (random index rhythms, the thumb parked, no learn
 
     python scripts/calibrate.py [--hands icub dlr] [--samples 150] [--out outputs/calibration]
     python scripts/calibrate.py --hands icub --frictions 0.01 0.03        # a part (another process, say)
+    python scripts/calibrate.py --set physics=mujoco                      # on MuJoCo: outputs/calibration_mujoco
     python scripts/calibrate.py --report analysis/reference/calibration     # criteria from saved trials
+    python scripts/calibrate.py --report analysis/reference/calibration_mujoco --against analysis/reference/calibration
 
 Writes trials_<hands>[_<frictions>].csv, a cell at a time (one row per trial: friction, hand, object, rhythm, |rotation|, coast share,
-contact shares) and prints the criteria per friction value and the choice they make. Same seed, same
-numbers.
+contact shares, engine) and prints the criteria per friction value and the choice they make. `--set`
+takes config overrides as run.py does (`physics=mujoco` for the other engine), but not the hand, the
+object or the hinge friction: those are the protocol's cells and ladder. A file goes on only under the
+overrides it was begun with, and a report reads one engine's trials; `--against` adds the rotations
+of another folder's same rhythms beside them. Same seed, same numbers. Bad input: one line, exit 2.
 """
 from __future__ import annotations
 
@@ -20,6 +25,12 @@ from pathlib import Path
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from cpg_lab.config.compose import check_command_keys, compose_config  # noqa: E402
+from cpg_lab.config.errors import ConfigError  # noqa: E402
+from cpg_lab.sim.engines import check_physics  # noqa: E402
+
 _spec = importlib.util.spec_from_file_location("finger_probe", ROOT / "scripts" / "finger_probe.py")
 finger_probe = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(finger_probe)
@@ -32,24 +43,56 @@ MAX_COAST = 0.5  # H2: median coast share of the turning rhythms at most this
 UNITS = {"rad": 1.0, "turn": 2 * math.pi, "rad_per_s": 3.0}
 CALIBRATION_CELL = ("icub", "sphere_small")
 PAPER_SCALE = math.sqrt(3.98 * 5.68)  # geometric middle of the paper's end-of-learning rewards on that cell
+PROTOCOL_KEYS = {"hand": "--hands", "object": "the nine objects", "object.hinge_friction": "--frictions"}
+RHYTHM = ["friction", "hand", "object", "sample"]  # a trial's identity: the same rhythm on any engine
 
 
-def run(hands, frictions, samples: int, seed: int, out: Path) -> pd.DataFrame:
-    """Every cell at every friction; each cell's trials appended to `out` as it finishes, so that a
-    stopped calibration keeps what it did and the same command goes on from there (a cell's numbers do
-    not depend on the others')."""
+def engine_of(overrides) -> str:
+    """The engine the overrides compose to, once they are overrides run.py would take and leave the
+    protocol's keys alone (ConfigError, one line, otherwise)."""
+    for o in overrides:
+        key = o.partition("=")[0].lstrip("+~")
+        if key in PROTOCOL_KEYS:
+            raise ConfigError(f"--set {o}: {key} is the protocol's, set by {PROTOCOL_KEYS[key]}")
+    check_command_keys(list(overrides))
+    try:
+        cfg = compose_config(overrides)
+    except Exception as err:  # noqa: BLE001 - Hydra's message on one line, up to its search path
+        message = " ".join(str(err).split("Config search path")[0].split())
+        raise ConfigError(f"--set {' '.join(overrides)}: {message}") from None
+    return check_physics(cfg)
+
+
+def engines(trials: pd.DataFrame) -> list[str]:
+    """The engines of the trials (files written before the engine column were PyBullet's)."""
+    return sorted(trials["engine"].fillna("pybullet").unique()) if "engine" in trials else ["pybullet"]
+
+
+def run(hands, frictions, samples: int, seed: int, out: Path, overrides=()) -> pd.DataFrame:
+    """Every cell at every friction under `overrides`; each cell's trials appended to `out` as it
+    finishes, so that a stopped calibration keeps what it did and the same command goes on from there
+    (a cell's numbers do not depend on the others')."""
     frames = [pd.read_csv(out)] if out.exists() else []
     done = set(map(tuple, frames[0][["friction", "hand", "object"]].drop_duplicates().values)) if frames else set()
+    if frames:
+        made = {o.rpartition("object.hinge_friction=")[0].strip() for o in frames[0]["overrides"].fillna("")}
+        if made != {" ".join(overrides)}:
+            raise ConfigError(f"{out} was begun with --set {' '.join(sorted(made)) or '(none)'}, not "
+                              f"{' '.join(overrides) or '(none)'}: give another --out")
     for friction in frictions:
         for hand in hands:
             for obj in OBJECTS:
                 if (friction, hand, obj) in done:  # a cell an earlier, stopped calibration finished
                     continue
                 df = finger_probe.probe(hand, obj, samples, top=0, added=0, seed=seed,
-                                        overrides=[f"object.hinge_friction={friction}"], conditions=("index",))
+                                        overrides=[*overrides, f"object.hinge_friction={friction}"],
+                                        conditions=("index",))
                 frames.append(df.assign(friction=friction))
-                frames[-1].to_csv(out, mode="a", header=not out.exists(), index=False, float_format="%.6g")
-                print(f"friction {friction:g} {hand} {obj}: best {df.rotation.max():.2f} rad", file=sys.stderr)
+                columns = list(frames[0].columns)  # an appended cell keeps the file's columns
+                frames[-1].reindex(columns=columns).to_csv(out, mode="a", header=len(frames) == 1, index=False,
+                                                           float_format="%.6g")
+                print(f"friction {friction:g} {hand} {obj}: best {df.rotation.max():.2f} rad"
+                      f" ({df.engine.iloc[0]})", file=sys.stderr)
     return pd.concat(frames, ignore_index=True)
 
 
@@ -88,7 +131,23 @@ def reward_unit(trials: pd.DataFrame, friction: float) -> pd.DataFrame:
                          for u, d in UNITS.items()])
 
 
-def report(trials: pd.DataFrame) -> str:
+def paired(trials: pd.DataFrame, other: pd.DataFrame) -> pd.DataFrame:
+    """Per friction, the same rhythms on two engines: how many turn the object a quarter turn on each,
+    and the median ratio of their rotations (of the rhythms that turn it a quarter turn on both)."""
+    both = trials.merge(other, on=RHYTHM, suffixes=("", "_other"))
+    rows = []
+    for friction, g in both.groupby("friction"):
+        turn, turn_other = g.rotation >= QUARTER_TURN, g.rotation_other >= QUARTER_TURN
+        ratio = (g.rotation / g.rotation_other)[turn & turn_other]
+        rows.append({"friction": friction, "rhythms": len(g), "turning": int(turn.sum()),
+                     "turning_other": int(turn_other.sum()), "median_ratio": ratio.median()})
+    return pd.DataFrame(rows)
+
+
+def report(trials: pd.DataFrame, other: pd.DataFrame | None = None) -> str:
+    """The criteria per friction, the choice, the units; with `other` (another engine's trials of the
+    same rhythms) their paired rotations."""
+    [engine] = engines(trials)
     cells = criteria(trials)
     per = cells.groupby("friction").agg(cells_H1=("H1", "sum"), cells_H2=("H2", "sum"),
                                         least_best_rotation=("best_rotation", "min"),
@@ -97,32 +156,64 @@ def report(trials: pd.DataFrame) -> str:
     units = reward_unit(trials, friction)
     unit = units.loc[units.log_ratio.idxmin(), "unit"] if units.log_ratio.notna().any() else \
         f"not chosen: no trials of the calibration cell {'/'.join(CALIBRATION_CELL)} here"
-    lines = [f"{len(trials)} index-rhythm trials, {cells[['hand', 'object']].drop_duplicates().shape[0]} cells",
+    lines = [f"{len(trials)} index-rhythm trials on {engine}, {cells[['hand', 'object']].drop_duplicates().shape[0]} cells",
              "", per.round(3).to_string(), "",
              cells[cells.friction == friction].round(3).to_string(index=False), "",
              f"friction {friction:g} N·m ({why})", "", units.round(3).to_string(index=False), "",
              f"reward unit {unit} (the calibration cell {'/'.join(CALIBRATION_CELL)}, target {PAPER_SCALE:.2f})",
              "(a choice needs every cell of both hands: the rule is over all 18)"]
+    if other is not None:
+        lines += ["", f"the same rhythms on {' '.join(engines(other))} (no criterion): rhythms turning the "
+                  f"object a quarter turn here and there, median rotation here / there",
+                  paired(trials, other).round(3).to_string(index=False)]
     return "\n".join(lines)
 
 
+def read_trials(folder: Path) -> pd.DataFrame:
+    """A folder's trials_*.csv, of one engine (ConfigError, one line, otherwise)."""
+    files = sorted(folder.glob("trials_*.csv"))
+    if not files:
+        raise ConfigError(f"{folder}: no trials_*.csv here (scripts/calibrate.py --out writes them)")
+    trials = pd.concat([pd.read_csv(f) for f in files], ignore_index=True)
+    if len(engines(trials)) > 1:
+        raise ConfigError(f"{folder}: trials of {' and '.join(engines(trials))} together; a report reads one engine's")
+    return trials
+
+
+class OneLineParser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's usage and error: one line, exit 2
+        self.exit(2, f"calibrate: {message} (--help)\n")
+
+
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--hands", nargs="+", default=["icub", "dlr"])
+    ap = OneLineParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--hands", nargs="+", default=["icub", "dlr"], choices=["icub", "dlr"])
     ap.add_argument("--frictions", nargs="+", type=float, default=list(FRICTIONS))
     ap.add_argument("--samples", type=int, default=150)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--out", type=Path, default=ROOT / "outputs" / "calibration")
+    ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="config overrides (as run.py's)")
+    ap.add_argument("--out", type=Path, help="default outputs/calibration, outputs/calibration_<engine> off PyBullet")
     ap.add_argument("--report", type=Path, help="a folder of trials_*.csv: print the criteria, run nothing")
+    ap.add_argument("--against", type=Path, help="with --report: another folder's trials of the same rhythms")
     a = ap.parse_args(argv)
-    if a.report:
-        trials = pd.concat([pd.read_csv(f) for f in sorted(a.report.glob("trials_*.csv"))], ignore_index=True)
-    else:
-        a.out.mkdir(parents=True, exist_ok=True)
-        name = "_".join(a.hands) + ("" if a.frictions == list(FRICTIONS) else "_" + "_".join(f"{f:g}" for f in a.frictions))
-        out = a.out / f"trials_{name}.csv"
-        trials = run(a.hands, a.frictions, a.samples, a.seed, out)
-    print(report(trials))
+    try:
+        if a.report:
+            text = report(read_trials(a.report), read_trials(a.against) if a.against else None)
+        elif a.against:
+            raise ConfigError("--against goes with --report")
+        else:
+            if a.samples < 1 or min(a.frictions) < 0:
+                raise ConfigError(f"--samples {a.samples} --frictions {' '.join(map(str, a.frictions))}: "
+                                  "at least one sample, no friction below 0")
+            engine = engine_of(a.set)
+            out_dir = a.out or ROOT / "outputs" / ("calibration" if engine == "pybullet" else f"calibration_{engine}")
+            out_dir.mkdir(parents=True, exist_ok=True)
+            name = "_".join(a.hands) + ("" if a.frictions == list(FRICTIONS) else "_" + "_".join(f"{f:g}" for f in a.frictions))
+            text = report(run(a.hands, a.frictions, a.samples, a.seed, out_dir / f"trials_{name}.csv", a.set))
+    except ConfigError as err:
+        print(f"calibrate: {err}", file=sys.stderr)
+        return 2
+    print(text)
     return 0
 
 

@@ -3,6 +3,7 @@
     python scripts/finger_probe.py [--hands icub dlr] [--objects sphere_small sphere_large cube_small]
                                    [--samples 100] [--top 5] [--added 20] [--seed 0] [--out outputs/finger_probe.csv]
                                    [--set object.hinge_damping=0.01 ...]     # config overrides, as run.py's
+                                   [--set physics=mujoco]                    # the other engine
 
 Why: in the grid the strong CPGs (C, H) flick the object with one finger and keep the other away, where
 the paper's best CPGs alternate thumb and index (docs/reproduction.md, Figs 6-14). Whether that is the
@@ -15,7 +16,7 @@ rhythm out_k = clip(R_k (C_k + cos(2π ν t + φ_k)), 0, 1) (the form of Eq. 3) 
 3. ``index+thumb``: each of the ``top`` best index rhythms again, with ``added`` random thumb rhythms at
    the same ν (any phase): does any thumb motion add to the best index flicks?
 
-Writes one row per trial (condition, rhythm parameters, reward, contact shares, finger alternations) to
+Writes one row per trial (condition, rhythm parameters, reward, contact shares, finger alternations, engine) to
 ``--out`` and prints per cell: the best and 90th-percentile reward of each condition, and for
 ``index+thumb`` the best ratio to its index rhythm alone. Same seed, same numbers.
 """
@@ -35,8 +36,8 @@ sys.path.insert(0, str(ROOT))
 from cpg_lab.config.compose import compose_config  # noqa: E402  (the real composition of conf/)
 
 from analysis.measures import finger_alternations  # noqa: E402
+from cpg_lab.sim.engines import make_simulation  # noqa: E402  (PyBullet or MuJoCo, as physics=NAME chooses)
 from cpg_lab.sim.hand import DOF_SLOTS  # noqa: E402
-from cpg_lab.sim.simulation import Simulation  # noqa: E402
 
 INDEX, THUMB = ("FE_I", "AA_I"), ("FE_T", "ROT_T")
 NU = (0.5, 6.0)            # Hz: the learner's range of ν
@@ -75,7 +76,7 @@ def coast_share(object_angle: np.ndarray, contact: np.ndarray) -> float:
     return float(travel[contact == 0].sum() / total) if total > 0 else 0.0
 
 
-def trial(sim: Simulation, params: dict, t: np.ndarray) -> dict:
+def trial(sim, params: dict, t: np.ndarray) -> dict:
     rec = sim.run_trial(sim.hand.out_to_q_des(outs(params, t)))
     return {"reward": sim.reward(rec), "rotation": abs(rec.rotation), "coast": coast_share(rec.object_angle, rec.contact),
             **rec.contact_fractions(), "alternations": finger_alternations(rec.contact)}
@@ -84,7 +85,7 @@ def trial(sim: Simulation, params: dict, t: np.ndarray) -> dict:
 def probe(hand: str, obj: str, samples: int, top: int, added: int, seed: int, overrides=(),
           conditions=("index", "thumb")) -> pd.DataFrame:
     cfg = compose_config([f"hand={hand}", f"object={obj}", *overrides])
-    sim = Simulation(cfg)
+    sim = make_simulation(cfg)
     t = np.arange(sim.steps) * float(cfg.controller.control_dt)
     rng = np.random.default_rng([seed, sum(map(ord, hand + obj))])
     rows = []
@@ -104,7 +105,7 @@ def probe(hand: str, obj: str, samples: int, top: int, added: int, seed: int, ov
                              "base_reward": float(best["reward"]), **p, **trial(sim, p, t)})
     finally:
         sim.close()
-    return pd.DataFrame(rows).assign(hand=hand, object=obj, overrides=" ".join(overrides))
+    return pd.DataFrame(rows).assign(hand=hand, object=obj, overrides=" ".join(overrides), engine=cfg.physics.engine)
 
 
 def summary(df: pd.DataFrame) -> pd.DataFrame:
