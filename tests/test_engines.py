@@ -120,6 +120,23 @@ def spin(sim, engine, omega: float, seconds: float) -> tuple[float, float]:
     return float(d.qpos[hinge.qposadr[0]]), float(d.qvel[hinge.dofadr[0]])
 
 
+def push(sim, engine, torque: float, seconds: float) -> float:
+    """The object at rest, a constant torque about its hinge, the hand at rest: its angle `seconds` later."""
+    sim.reset()
+    n = int(round(seconds / sim.physics_dt))
+    if engine == "pybullet":
+        c, obj = sim.client, sim.object
+        for _ in range(n):
+            c.applyExternalTorque(obj.body, 0, [0.0, 0.0, torque], c.WORLD_FRAME)
+            c.stepSimulation()
+        return obj.angle()
+    m, d = sim.model, sim.data
+    hinge = m.joint("hinge")
+    d.qfrc_applied[hinge.dofadr[0]] = torque
+    mujoco.mj_step(m, d, n)
+    return float(d.qpos[hinge.qposadr[0]])
+
+
 # -- tracking and contacts ------------------------------------------------------------------------
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("hand", HANDS)
@@ -271,8 +288,9 @@ def test_same_trajectory_gives_bit_identical_records(make, engine, hand):
 def test_engines_agree_on_what_a_trial_does(make):
     """Not a bound on one engine: the same sweep on both turns the object the same way, by a similar
     amount, with the index in contact for a similar share of the trial (docs/physics.md, "MuJoCo") — on the
-    free hinge: under the calibrated hinge friction the engines part (the iCub's sweep turns 1.55 rad on
-    PyBullet, 4.22 on MuJoCo), which is the engines' business to calibrate, each by the same protocol."""
+    free hinge: under 0.01 N·m of hinge friction the engines part (the iCub's sweep turns 1.55 rad on
+    PyBullet, 4.22 on MuJoCo), which is why each engine's hinge is calibrated by the same protocol
+    (docs/calibration.md, "MuJoCo")."""
     sweep = np.zeros((STEPS, 4))
     sweep[:, 0] = 0.5 - 0.5 * np.cos(2 * np.pi * 2 * T)
     sweep[:, 1] = 0.5 + 0.5 * np.sin(2 * np.pi * 2 * T)
@@ -328,6 +346,23 @@ def test_a_hinge_with_coulomb_friction_decelerates_uniformly_then_stops(make, en
     angle_late, velocity_late = spin(sim, engine, 5.0, stop + 0.5)
     assert abs(velocity_late) < 0.02
     assert angle_late == pytest.approx(5.0 * stop / 2, rel=0.02)  # the area under ω(t)
+
+
+SOFT_FRICTION = pytest.mark.xfail(strict=True, reason=(
+    "MuJoCo's frictionloss is a soft constraint (default solreffriction): below its bound the hinge yields "
+    "like a damper, 0.37 rad/s on the small sphere at half of 0.01 N·m (docs/physics.md, \"MuJoCo\")"))
+
+
+@pytest.mark.parametrize("engine", [e if e != "mujoco" else pytest.param(e, marks=SOFT_FRICTION) for e in ENGINES])
+@pytest.mark.parametrize("obj", ["sphere_small", "cylinder_large"])
+def test_a_hinge_with_coulomb_friction_holds_below_its_bound(make, engine, obj):
+    """Coulomb's law at rest: a torque of half object.hinge_friction turns the object by less than 0.01 rad in
+    a trial's 3 s; twice the bound turns it (the push reaches the hinge)."""
+    sim = make(engine, FAR, f"object={obj}", "object.hinge_friction=0.01")
+    held, pushed = push(sim, engine, 0.005, 3.0), push(sim, engine, 0.02, 0.1)
+    print(f"{engine} {obj}: {held:.4f} rad under half the bound, {pushed:.2f} rad in 0.1 s under twice it")
+    assert pushed > 0.1
+    assert abs(held) < 0.01
 
 
 # -- bad input --------------------------------------------------------------------------------------
