@@ -7,7 +7,7 @@ defaults:
   - cpg: H
   - learner: actor_critic
   - controller: pd
-  - physics: pybullet  # after hand and controller: conf/physics/mujoco.yaml sets their PyBullet-only keys
+  - physics: pybullet  # after hand, object and controller: it sets the calibrated hinge (and mujoco.yaml hand and controller keys)
   - paths: default
   - hydra: default
   - _self_
@@ -19,8 +19,5 @@ seed: 0
 trials: 5000
 checkpoint_every: 250
 rollout_trials: [0, -1]
-# The paper's task (docs/calibration.md): the hinge resists with Coulomb friction, chosen by the calibration's
-# rule; the reward stays the rotation in radians (task.reward_unit), which the same protocol chose. Without
-# this key (the schema's 0) the hinge is free, as in +experiment=free_hinge and the free-hinge reference runs.
-object:
-  hinge_friction: 0.01
+# The paper's task (docs/calibration.md): the hinge's friction and the reward's unit are the engine's,
+# chosen by the calibration's rule on each engine, so the physics group sets them (conf/physics/*.yaml).

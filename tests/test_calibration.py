@@ -59,9 +59,112 @@ def test_a_small_calibration_runs_for_real_and_resumes(tmp_path):
     pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "trials_dlr_0.01.csv"), trials)
 
 
-def test_the_defaults_are_the_calibrations_and_free_hinge_keeps_the_old_reading():
-    default = compose_config([])
-    assert default.object.hinge_friction == 0.01 and default.task.reward_unit == "rad"
-    assert compose_config(["+experiment=free_hinge"]).object.hinge_friction == 0.0
-    across = compose_config(["+experiment=across_objects", "object.hinge_friction=0.003"])
+def calibrate(*args):
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / "calibrate.py"), *map(str, args)],
+                          capture_output=True, text=True, timeout=600)
+
+
+@pytest.mark.slow
+def test_a_tiny_calibration_on_mujoco_runs_for_real_on_pybullets_rhythms(tmp_path):
+    """physics=mujoco through --set: MuJoCo's trials of the very rhythms PyBullet's calibration drew,
+    the same numbers again in another folder, and a file begun on MuJoCo not continued on PyBullet."""
+    pytest.importorskip("mujoco")
+    cell = ["--hands", "dlr", "--frictions", "0.01", "--samples", "2"]
+    first = calibrate(*cell, "--set", "physics=mujoco", "--out", tmp_path / "a")
+    assert first.returncode == 0, first.stderr[-2000:]
+    assert first.stdout.startswith("18 index-rhythm trials on mujoco, 9 cells")
+    trials = pd.read_csv(tmp_path / "a" / "trials_dlr_0.01.csv")
+    assert len(trials) == 18 and (trials.engine == "mujoco").all()
+    assert (trials.overrides == "physics=mujoco object.hinge_friction=0.01").all()
+    pybullet = cal.read_trials(REFERENCE["pybullet"])
+    both = trials.merge(pybullet, on=cal.RHYTHM, suffixes=("", "_pybullet"))
+    assert len(both) == 18
+    for key in ("nu", "R.FE_I", "C.FE_I", "phi.FE_I", "R.AA_I", "C.AA_I", "phi.AA_I"):
+        assert (both[key] == both[f"{key}_pybullet"]).all(), key
+    assert (both.rotation != both.rotation_pybullet).any()  # the other engine's contacts, not a copy
+    again = calibrate(*cell, "--set", "physics=mujoco", "--out", tmp_path / "b")
+    assert again.returncode == 0
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "b" / "trials_dlr_0.01.csv"), trials)
+    other = calibrate(*cell, "--out", tmp_path / "a")
+    assert other.returncode == 2 and other.stderr.count("\n") == 1, other.stderr
+    assert "was begun with --set physics=mujoco, not (none)" in other.stderr
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "a" / "trials_dlr_0.01.csv"), trials)
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--set", "physics=bullet"], "Could not find 'physics/bullet' Available options in 'physics': mujoco pybullet"),
+    (["--set", "physics=mujoco", "object.hinge_friction=0.02"], "object.hinge_friction is the protocol's, set by --frictions"),
+    (["--set", "hand=dlr"], "hand is the protocol's, set by --hands"),
+    (["--set", "object.hinge_frictio=1"], "object.hinge_frictio: no such key"),
+    (["--set", "physics=mujoco", "hand.substeps=3"], "hand.substeps=3 is PyBullet's"),
+    (["--frictions", "-0.01"], "no friction below 0"),
+    (["--against", "analysis/reference/calibration"], "--against goes with --report"),
+    (["--hands", "tiny"], "invalid choice: 'tiny'"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, needle, capsys):
+    try:
+        code = cal.main(args)
+    except SystemExit as stop:  # argparse's own
+        code = stop.code
+    err = capsys.readouterr().err
+    assert code == 2 and needle in err and err.count("\n") == 1, err
+
+
+def test_a_report_reads_one_engines_trials(tmp_path):
+    assert cal.main(["--report", str(tmp_path)]) == 2  # nothing there
+    cells(1e-2, [2.0], [0.1]).assign(engine="mujoco").to_csv(tmp_path / "trials_a.csv", index=False)
+    cells(1e-2, [2.0], [0.1]).to_csv(tmp_path / "trials_b.csv", index=False)  # no column: PyBullet's
+    with pytest.raises(cal.ConfigError, match="trials of mujoco and pybullet together"):
+        cal.read_trials(tmp_path)
+
+
+def test_the_same_rhythms_on_two_engines_pair_up():
+    here = cells(1e-2, [3.0, 1.0, 2.0], [0.0] * 3).assign(sample=lambda d: d.index % 3)
+    there = here.assign(rotation=[2.0, 2.0, 0.5] * (len(here) // 3))
+    [row] = cal.paired(here, there).to_dict("records")
+    # both turn a quarter turn: only the first rhythm of each cell (3.0 / 2.0)
+    assert row == {"friction": 1e-2, "rhythms": len(here), "turning": 2 * len(here) // 3,
+                   "turning_other": 2 * len(here) // 3, "median_ratio": 1.5}
+
+
+# Each engine's calibrated task, as conf/physics/<engine>.yaml sets it (docs/calibration.md).
+CALIBRATED = {"pybullet": (0.01, "rad"), "mujoco": (0.01, "rad_per_s")}
+REFERENCE = {"pybullet": ROOT / "analysis" / "reference" / "calibration",
+             "mujoco": ROOT / "analysis" / "reference" / "calibration_mujoco"}
+
+
+@pytest.mark.parametrize("engine", sorted(CALIBRATED))
+def test_each_engines_defaults_are_what_its_committed_calibration_chooses(engine):
+    """The rule re-applied to the committed trials gives the values conf/ composes to."""
+    trials = cal.read_trials(REFERENCE[engine])
+    assert cal.engines(trials) == [engine] and len(trials) == 150 * 18 * len(cal.FRICTIONS)
+    friction, why = cal.choose(cal.criteria(trials))
+    units = cal.reward_unit(trials, friction)
+    cfg = compose_config([f"physics={engine}"])
+    assert (friction, units.loc[units.log_ratio.idxmin(), "unit"]) == CALIBRATED[engine] == \
+        (cfg.object.hinge_friction, cfg.task.reward_unit)
+    assert why == "meets H1 and H2 on every cell"
+
+
+@pytest.mark.parametrize("engine", sorted(CALIBRATED))
+def test_what_a_user_states_wins_over_the_engines_calibration(engine):
+    """An explicit override, before or after physics=, an experiment, and the curriculum's objects."""
+    friction, unit = CALIBRATED[engine]
+    default = compose_config([f"physics={engine}"])
+    assert (default.physics.engine, default.object.hinge_friction, default.task.reward_unit) == (engine, friction, unit)
+    for overrides in ([f"physics={engine}", "object.hinge_friction=0.003", "task.reward_unit=turn"],
+                      ["object.hinge_friction=0.003", "task.reward_unit=turn", f"physics={engine}"]):
+        cfg = compose_config(overrides)
+        assert (cfg.object.hinge_friction, cfg.task.reward_unit) == (0.003, "turn")
+    assert compose_config([f"physics={engine}", "+experiment=free_hinge"]).object.hinge_friction == 0.0
+    assert compose_config(["+experiment=free_hinge", f"physics={engine}"]).object.hinge_friction == 0.0
+    across = compose_config([f"physics={engine}", "+experiment=across_objects"])
+    assert {o.hinge_friction for o in across.curriculum.objects.values()} == {friction}
+    across = compose_config([f"physics={engine}", "+experiment=across_objects", "object.hinge_friction=0.003"])
     assert {o.hinge_friction for o in across.curriculum.objects.values()} == {0.003}
+
+
+def test_the_default_engine_is_pybullet_on_its_calibration():
+    default = compose_config([])
+    assert default.physics.engine == "pybullet"
+    assert (default.object.hinge_friction, default.task.reward_unit) == CALIBRATED["pybullet"]

@@ -20,7 +20,7 @@ trials: 5000
 eval_every: 250
 curriculum:
   held_out: sphere_medium
-  objects:  # every object sits on the run's hinge (conf/config.yaml)
+  objects:  # every object sits on the run's hinge (the engine's, conf/physics/)
     sphere_small: {hinge_friction: "${object.hinge_friction}"}
     sphere_medium: {hinge_friction: "${object.hinge_friction}"}
     sphere_large: {hinge_friction: "${object.hinge_friction}"}
