@@ -3,6 +3,13 @@
 # as a resumable sweep that spans machines (scripts/sweep.sh says how), kept in analysis/reference/paper_grid/.
 #   scripts/paper_grid.sh                      # SEEDS, JOBS, PYTHON as for scripts/sweep.sh
 #   SEEDS=0 HANDS=icub scripts/paper_grid.sh   # a part of the grid
+#   PHYSICS=mujoco scripts/paper_grid.sh       # on MuJoCo: experiments paper_<hand>_mujoco, kept in
+#                                              # analysis/reference/paper_grid_mujoco/ (never the PyBullet grid's folders)
+case ${PHYSICS:-pybullet} in
+  pybullet) suffix=""; ref=analysis/reference/paper_grid ;;
+  mujoco) suffix="_mujoco"; ref=analysis/reference/paper_grid_mujoco ;;
+  *) echo "paper_grid: PHYSICS=$PHYSICS: use pybullet (the default) or mujoco" >&2; exit 2 ;;
+esac
 exps=()
-for hand in ${HANDS:-dlr icub}; do exps+=("paper_$hand"); done
-SEEDS=${SEEDS:-0 1 2 3 4} exec "$(dirname "$0")/sweep.sh" analysis/reference/paper_grid "${exps[@]}"
+for hand in ${HANDS:-dlr icub}; do exps+=("paper_$hand$suffix"); done
+SEEDS=${SEEDS:-0 1 2 3 4} exec "$(dirname "$0")/sweep.sh" "$ref" "${exps[@]}"

@@ -4,6 +4,7 @@ reaches into an engine (a wall, a contact's force, a spun hinge), in the helpers
 from __future__ import annotations
 
 import math
+import os
 import subprocess
 import sys
 
@@ -394,6 +395,55 @@ def test_a_step_at_which_mujoco_blows_up_is_detected(make, tmp_path, monkeypatch
     with pytest.raises(PhysicsDiverged, match=r"lower physics\.timestep\.icub \(now 0\.01 s\)"):
         sim.run_trial(sim.hand.out_to_q_des(sine()))
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+# -- the paper grid on MuJoCo ----------------------------------------------------------------------
+def with_hydra(overrides):
+    from hydra import compose, initialize_config_dir
+    from cpg_lab.config.compose import CONF
+    from cpg_lab.config.schema import register_configs
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        return compose("config", overrides=list(overrides), return_hydra_config=True)
+
+
+@pytest.mark.parametrize("hand", HANDS)
+def test_the_mujoco_paper_grid_is_pybullets_on_mujoco_in_its_own_folders(hand):
+    """paper_<hand>_mujoco: every value of paper_<hand> with physics=mujoco (its calibrated hinge and
+    unit among them), the same sweep, under its own experiment name: outputs/multirun/paper_<hand>_mujoco."""
+    from omegaconf import OmegaConf
+    grid = with_hydra([f"+experiment=paper_{hand}_mujoco"])
+    same = with_hydra([f"+experiment=paper_{hand}", "physics=mujoco"])
+    assert grid.hydra.sweeper.params == same.hydra.sweeper.params
+    assert grid.experiment_name == f"paper_{hand}_mujoco" and same.experiment_name == f"paper_{hand}"
+    job = {k: v for k, v in OmegaConf.to_container(grid).items() if k not in ("hydra", "experiment_name")}
+    assert job == {k: v for k, v in OmegaConf.to_container(same).items() if k not in ("hydra", "experiment_name")}
+    assert grid.physics.engine == "mujoco" and grid.hand.name == hand and grid.trials == 5000
+    assert grid.hydra.sweep.dir.endswith(f"outputs/multirun/paper_{hand}_mujoco")
+
+
+def test_one_command_starts_the_mujoco_grid(tmp_path):
+    """PHYSICS=mujoco scripts/paper_grid.sh, with a stand-in for Python that writes down what it is asked
+    to run: the MuJoCo experiments, their own output and reference folders; an unknown engine, one line."""
+    log, stub = tmp_path / "calls", tmp_path / "python"
+    stub.write_text(f'#!/bin/sh\necho "$@" >> {log}\n')
+    stub.chmod(0o755)
+    env = {**os.environ, "PHYSICS": "mujoco", "SEEDS": "0", "PYTHON": str(stub),
+           "OUTPUT_DIR": str(tmp_path / "outputs")}
+    res = subprocess.run(["bash", str(ROOT / "scripts" / "paper_grid.sh")], env=env, capture_output=True, text=True,
+                         timeout=60)
+    assert res.returncode == 0, res.stderr
+    calls = log.read_text().splitlines()
+    runs = [c for c in calls if c.startswith("run.py")]
+    assert [r.split()[1] for r in runs] == ["+experiment=paper_dlr_mujoco", "+experiment=paper_icub_mujoco"]
+    assert all("-m seed=0" in r for r in runs)
+    copies = [c for c in calls if c.startswith("-m analysis.downsample")]
+    assert copies and all(c.endswith("--to analysis/reference/paper_grid_mujoco") for c in copies)
+    assert not any("multirun/paper_dlr " in c or "multirun/paper_icub " in c for c in calls)
+    bad = subprocess.run(["bash", str(ROOT / "scripts" / "paper_grid.sh")], env={**env, "PHYSICS": "bullet"},
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "PHYSICS=bullet" in bad.stderr
+    assert log.read_text().splitlines() == calls  # nothing ran
 
 
 # -- the real app -----------------------------------------------------------------------------------
