@@ -1,6 +1,6 @@
 """µs per trial of the numerical core (ask + CPG trajectory + tell), per CPG, no physics.
 
-    python benchmarks/bench_learner.py [--trials N]
+    python benchmarks/bench_learner.py [--trials N] [--set physics=mujoco]   (--set: the physics' config overrides)
 
 `core_us_per_trial(cpg_name)` is what a physics benchmark calls to print the core's share of a trial.
 """
@@ -54,10 +54,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=1000)
     parser.add_argument("--cpgs", nargs="*", default=["S", "M", "C", "H"])
+    parser.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                        help="config overrides of the physics trial (as run.py's), e.g. physics=mujoco")
     args = parser.parse_args()
     print(f"numerical core, µs per trial (mean of {args.trials} trials, 300 steps, no physics)")
-    physics = {hand: physics_ms_per_trial(hand) for hand in ("icub", "dlr")}
-    print(f"a trial's physics: iCub {physics['icub']:.1f} ms, DLR {physics['dlr']:.1f} ms (Simulation.run_trial)")
+    physics = {hand: physics_ms_per_trial(hand, overrides=args.set) for hand in ("icub", "dlr")}
+    engine = compose_config(args.set).physics.engine
+    print(f"a trial's physics: iCub {physics['icub']:.1f} ms, DLR {physics['dlr']:.1f} ms (run_trial on {engine})")
     print(f"{'cpg':<5}{'outputs':>8}{'ask':>9}{'trajectory':>12}{'tell':>9}{'total':>9}"
           f"{'/ iCub':>9}{'/ DLR':>8}")
     for name in args.cpgs:
@@ -67,11 +70,12 @@ def main() -> None:
               f"{r['total'] / 1e3 / physics['dlr']:>8.2%}")
 
 
-def physics_ms_per_trial(hand: str, trials: int = 10) -> float:
-    """ms of Simulation.run_trial on a CPG-like trajectory (the denominator of the core's share)."""
+def physics_ms_per_trial(hand: str, trials: int = 10, overrides=()) -> float:
+    """ms of run_trial on a CPG-like trajectory (the denominator of the core's share), on the engine
+    `overrides` choose (physics=NAME; PyBullet by default)."""
     from bench_physics import trajectories
-    from cpg_lab.sim.simulation import Simulation
-    sim = Simulation(compose_config([f"hand={hand}"]))
+    from cpg_lab.sim.engines import make_simulation
+    sim = make_simulation(compose_config([f"hand={hand}", *overrides]))
     q_des = [sim.hand.out_to_q_des(o) for o in trajectories(trials, sim.steps)]
     t0 = time.perf_counter()
     for q in q_des:

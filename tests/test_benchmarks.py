@@ -31,3 +31,11 @@ def test_benchmark_runs(name, tmp_path):
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
     assert expect in p.stdout, p.stdout[-2000:]
+
+
+def test_bench_learner_times_the_physics_of_the_engine_it_is_given(tmp_path):
+    pytest.importorskip("mujoco")
+    p = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_learner.py"), "--trials", "20", "--cpgs", "H",
+                        "--set", "physics=mujoco"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert "(run_trial on mujoco)" in p.stdout, p.stdout[-2000:]
