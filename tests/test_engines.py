@@ -121,8 +121,9 @@ def spin(sim, engine, omega: float, seconds: float) -> tuple[float, float]:
     return float(d.qpos[hinge.qposadr[0]]), float(d.qvel[hinge.dofadr[0]])
 
 
-def push(sim, engine, torque: float, seconds: float) -> float:
-    """The object at rest, a constant torque about its hinge, the hand at rest: its angle `seconds` later."""
+def push(sim, engine, torque: float, seconds: float) -> tuple[float, float]:
+    """The object at rest, a constant torque about its hinge, the hand at rest: (angle, angular velocity)
+    `seconds` later."""
     sim.reset()
     n = int(round(seconds / sim.physics_dt))
     if engine == "pybullet":
@@ -130,12 +131,12 @@ def push(sim, engine, torque: float, seconds: float) -> float:
         for _ in range(n):
             c.applyExternalTorque(obj.body, 0, [0.0, 0.0, torque], c.WORLD_FRAME)
             c.stepSimulation()
-        return obj.angle()
+        return obj.angle(), c.getJointState(obj.body, 0)[1]
     m, d = sim.model, sim.data
     hinge = m.joint("hinge")
     d.qfrc_applied[hinge.dofadr[0]] = torque
     mujoco.mj_step(m, d, n)
-    return float(d.qpos[hinge.qposadr[0]])
+    return float(d.qpos[hinge.qposadr[0]]), float(d.qvel[hinge.dofadr[0]])
 
 
 # -- tracking and contacts ------------------------------------------------------------------------
@@ -290,7 +291,7 @@ def test_engines_agree_on_what_a_trial_does(make):
     """Not a bound on one engine: the same sweep on both turns the object the same way, by a similar
     amount, with the index in contact for a similar share of the trial (docs/physics.md, "MuJoCo") — on the
     free hinge: under 0.01 N·m of hinge friction the engines part (the iCub's sweep turns 1.55 rad on
-    PyBullet, 4.22 on MuJoCo), which is why each engine's hinge is calibrated by the same protocol
+    PyBullet, 4.14 on MuJoCo), which is why each engine's hinge is calibrated by the same protocol
     (docs/calibration.md, "MuJoCo")."""
     sweep = np.zeros((STEPS, 4))
     sweep[:, 0] = 0.5 - 0.5 * np.cos(2 * np.pi * 2 * T)
@@ -349,21 +350,35 @@ def test_a_hinge_with_coulomb_friction_decelerates_uniformly_then_stops(make, en
     assert angle_late == pytest.approx(5.0 * stop / 2, rel=0.02)  # the area under ω(t)
 
 
-SOFT_FRICTION = pytest.mark.xfail(strict=True, reason=(
-    "MuJoCo's frictionloss is a soft constraint (default solreffriction): below its bound the hinge yields "
-    "like a damper, 0.37 rad/s on the small sphere at half of 0.01 N·m (docs/physics.md, \"MuJoCo\")"))
-
-
-@pytest.mark.parametrize("engine", [e if e != "mujoco" else pytest.param(e, marks=SOFT_FRICTION) for e in ENGINES])
-@pytest.mark.parametrize("obj", ["sphere_small", "cylinder_large"])
-def test_a_hinge_with_coulomb_friction_holds_below_its_bound(make, engine, obj):
-    """Coulomb's law at rest: a torque of half object.hinge_friction turns the object by less than 0.01 rad in
-    a trial's 3 s; twice the bound turns it (the push reaches the hinge)."""
-    sim = make(engine, FAR, f"object={obj}", "object.hinge_friction=0.01")
-    held, pushed = push(sim, engine, 0.005, 3.0), push(sim, engine, 0.02, 0.1)
-    print(f"{engine} {obj}: {held:.4f} rad under half the bound, {pushed:.2f} rad in 0.1 s under twice it")
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("hand", HANDS)
+@pytest.mark.parametrize("obj", OBJECTS)
+def test_a_hinge_with_coulomb_friction_holds_below_its_bound(make, engine, hand, obj):
+    """Coulomb's law at rest (docs/physics.md, "MuJoCo", the criterion): under object.hinge_friction 0.01
+    N·m, a torque of half of it turns the object by less than 0.01 rad in a trial's 3 s and leaves |ω|
+    under 0.01 rad / 3 s at its end, at the hand's physics step; twice the bound turns it (the push
+    reaches the hinge)."""
+    sim = make(engine, FAR, f"hand={hand}", f"object={obj}", "object.hinge_friction=0.01")
+    (held, omega), (pushed, _) = push(sim, engine, 0.005, 3.0), push(sim, engine, 0.02, 0.1)
+    print(f"{engine} {hand} {obj}: {held:.2e} rad and {omega:.2e} rad/s after 3 s under half the bound, "
+          f"{pushed:.2f} rad in 0.1 s under twice it")
     assert pushed > 0.1
-    assert abs(held) < 0.01
+    assert abs(held) < 0.01 and abs(omega) < 0.01 / 3.0
+
+
+def test_mujoco_hardens_the_hinges_friction_row_alone(make):
+    """physics.hinge_friction_solref/solimp reach the hinge's dof and no other: the hand's joints keep
+    MuJoCo's default friction parameters, the contacts physics.solref/solimp."""
+    sim = make("mujoco", FAR)
+    m, phys = sim.model, sim.cfg.physics
+    hinge = m.joint("hinge").dofadr[0]
+    np.testing.assert_array_equal(m.dof_solref[hinge], phys.hinge_friction_solref)
+    np.testing.assert_array_equal(m.dof_solimp[hinge], phys.hinge_friction_solimp)
+    default = mujoco.MjSpec().worldbody.add_body().add_joint()
+    others = [d for d in range(m.nv) if d != hinge]
+    np.testing.assert_array_equal(m.dof_solref[others], [default.solref_friction] * len(others))
+    np.testing.assert_array_equal(m.dof_solimp[others], [default.solimp_friction] * len(others))
+    np.testing.assert_array_equal(m.geom_solimp, [phys.solimp] * m.ngeom)
 
 
 # -- bad input --------------------------------------------------------------------------------------
@@ -505,7 +520,7 @@ def test_recorded_contact_force_is_the_sum_of_the_contacts_normal_forces(make, e
           f"object turned {rec.object_angle[-1] - rec.object_angle[-50]:.2e} rad in the last 0.5 s")
     assert rec.contact[-1] in (1, 3)
     if engine == "mujoco":
-        assert abs(rec.object_angle[-1] - rec.object_angle[-50]) < 1e-2  # a creep, MuJoCo's friction being soft
+        assert abs(rec.object_angle[-1] - rec.object_angle[-50]) < 1e-3  # at rest: the hinge holds the push
     assert rec.force_index[-1] == pytest.approx(normal, rel=0.02)
 
 

@@ -34,6 +34,15 @@ physics:
   # The joints' range limits, as stiff as the step allows (as above), so that a DOF pushed by a contact
   # stays within 3° past its range, as on PyBullet (MuJoCo's default, 20 ms, lets the iCub's go 3.4°).
   limit_solref: [0.005, 1.0]
+  # The object hinge's Coulomb friction (object.hinge_friction, its frictionloss) held to PyBullet's law:
+  # below its bound it holds (docs/physics.md, "MuJoCo": the criterion). Under a steady torque τ below the
+  # bound a friction row creeps at (1 − d)/d · τ/(I b), with d = solimp[0] and b = 2/(solimp[1] · solref[0]);
+  # at MuJoCo's defaults (0.9, 0.95, 20 ms) a damper, 0.37 rad/s on the small sphere under half of 0.01 N·m. Here d at MuJoCo's ceiling (0.9999) and the time constant two steps,
+  # the least MuJoCo takes (5 ms at 2.5 ms, 10 ms at 5 ms): a sliding hinge stops within a step, and the
+  # creep left is 1e-4 · dt · τ/I. The hinge's own row only: the contacts keep their softness above.
+  # (solimp's width, midpoint and power do nothing on a friction row, which has no position residual.)
+  hinge_friction_solref: [0.005, 1.0]
+  hinge_friction_solimp: [0.9999, 0.9999, 0.001, 0.5, 2.0]
 # The paper's task as docs/calibration.md's rule chose it on this engine (the same protocol as PyBullet's,
 # 13,500 index-rhythm trials, analysis/reference/calibration_mujoco): the hinge's frictionloss 0.01 N·m, the
 # least of the ladder at which the object turns while touched on all 18 cells (median coast ≤ 0.35; 3e-3:

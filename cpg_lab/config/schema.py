@@ -123,6 +123,8 @@ class PhysicsConfig:
     equality_solref: Optional[list[float]] = None  # couplings and held joints, [time constant s, damping ratio]
     equality_solimp: Optional[list[float]] = None  # their impedance [d0, dwidth, width, midpoint, power]
     limit_solref: Optional[list[float]] = None  # the joints' range limits, [time constant s, damping ratio]
+    hinge_friction_solref: Optional[list[float]] = None  # the object hinge's friction loss, [time constant s, damping ratio]
+    hinge_friction_solimp: Optional[list[float]] = None  # its impedance [d0, dwidth, width, midpoint, power]
 
 
 @dataclass

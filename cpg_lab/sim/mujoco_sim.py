@@ -10,7 +10,9 @@ Eq 13 becomes one position actuator per DOF, force = Kp (q_des − q) − Kd q̇
 reading, docs/physics.md), with g(q) as MuJoCo's gravity compensation of the hand's bodies; the
 implicitfast integrator takes the −Kd q̇ term implicitly. Coupled joints and held joints are joint
 equality constraints, the object's hinge a MuJoCo hinge with `damping` (object.hinge_damping) and
-`frictionloss` (object.hinge_friction, a Coulomb torque in N·m).
+`frictionloss` (object.hinge_friction, a Coulomb torque in N·m), its friction row as hard as MuJoCo
+allows (physics.hinge_friction_solref, physics.hinge_friction_solimp), so that it holds below its bound
+as PyBullet's does (docs/physics.md, "MuJoCo").
 """
 from __future__ import annotations
 
@@ -185,15 +187,18 @@ class MujocoSimulation:
         body = spec.worldbody.add_body(name="object", pos=self.object.position.tolist(), mass=mass,
                                        inertia=inertia.tolist(), ipos=[0, 0, 0], iquat=[1, 0, 0, 0],
                                        explicitinertial=True)
+        phys = self.cfg.physics
         body.add_joint(name="hinge", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
-                       damping=float(obj_cfg.hinge_damping), frictionloss=float(obj_cfg.hinge_friction))
+                       damping=float(obj_cfg.hinge_damping), frictionloss=float(obj_cfg.hinge_friction),
+                       solref_friction=list(phys.hinge_friction_solref),
+                       solimp_friction=list(phys.hinge_friction_solimp))
         kind, size = {"sphere": (mujoco.mjtGeom.mjGEOM_SPHERE, [s, 0, 0]),
                       "cylinder": (mujoco.mjtGeom.mjGEOM_CYLINDER, [s, h / 2, 0]),
                       "cube": (mujoco.mjtGeom.mjGEOM_BOX, [s / 2] * 3)}[obj_cfg.shape]
         # The higher priority makes a contact's friction the object's: PyBullet multiplies the two.
         body.add_geom(name="object", type=kind, size=size, priority=1, **OBJECT_BITS,
                       friction=[float(obj_cfg.friction) * float(hand_cfg.friction), 0.0, 0.0],
-                      solref=list(self.cfg.physics.solref), solimp=list(self.cfg.physics.solimp),
+                      solref=list(phys.solref), solimp=list(phys.solimp),
                       mass=0.0, density=0.0)
 
     def _compile(self) -> mujoco.MjModel:
