@@ -128,7 +128,7 @@ def test_the_same_rhythms_on_two_engines_pair_up():
 
 
 # Each engine's calibrated task, as conf/physics/<engine>.yaml sets it (docs/calibration.md).
-CALIBRATED = {"pybullet": (0.01, "rad"), "mujoco": (0.01, "rad_per_s")}
+CALIBRATED = {"pybullet": (0.01, "rad"), "mujoco": (0.01, "rad")}
 REFERENCE = {"pybullet": ROOT / "analysis" / "reference" / "calibration",
              "mujoco": ROOT / "analysis" / "reference" / "calibration_mujoco"}
 
