@@ -4,6 +4,7 @@ reaches into an engine (a wall, a contact's force, a spun hinge), in the helpers
 from __future__ import annotations
 
 import math
+import os
 import subprocess
 import sys
 
@@ -116,6 +117,24 @@ def spin(sim, engine, omega: float, seconds: float) -> tuple[float, float]:
     m, d = sim.model, sim.data
     hinge = m.joint("hinge")
     d.qvel[hinge.dofadr[0]] = omega
+    mujoco.mj_step(m, d, n)
+    return float(d.qpos[hinge.qposadr[0]]), float(d.qvel[hinge.dofadr[0]])
+
+
+def push(sim, engine, torque: float, seconds: float) -> tuple[float, float]:
+    """The object at rest, a constant torque about its hinge, the hand at rest: (angle, angular velocity)
+    `seconds` later."""
+    sim.reset()
+    n = int(round(seconds / sim.physics_dt))
+    if engine == "pybullet":
+        c, obj = sim.client, sim.object
+        for _ in range(n):
+            c.applyExternalTorque(obj.body, 0, [0.0, 0.0, torque], c.WORLD_FRAME)
+            c.stepSimulation()
+        return obj.angle(), c.getJointState(obj.body, 0)[1]
+    m, d = sim.model, sim.data
+    hinge = m.joint("hinge")
+    d.qfrc_applied[hinge.dofadr[0]] = torque
     mujoco.mj_step(m, d, n)
     return float(d.qpos[hinge.qposadr[0]]), float(d.qvel[hinge.dofadr[0]])
 
@@ -271,8 +290,9 @@ def test_same_trajectory_gives_bit_identical_records(make, engine, hand):
 def test_engines_agree_on_what_a_trial_does(make):
     """Not a bound on one engine: the same sweep on both turns the object the same way, by a similar
     amount, with the index in contact for a similar share of the trial (docs/physics.md, "MuJoCo") — on the
-    free hinge: under the calibrated hinge friction the engines part (the iCub's sweep turns 1.55 rad on
-    PyBullet, 4.22 on MuJoCo), which is the engines' business to calibrate, each by the same protocol."""
+    free hinge: under 0.01 N·m of hinge friction the engines part (the iCub's sweep turns 1.55 rad on
+    PyBullet, 4.14 on MuJoCo), which is why each engine's hinge is calibrated by the same protocol
+    (docs/calibration.md, "MuJoCo")."""
     sweep = np.zeros((STEPS, 4))
     sweep[:, 0] = 0.5 - 0.5 * np.cos(2 * np.pi * 2 * T)
     sweep[:, 1] = 0.5 + 0.5 * np.sin(2 * np.pi * 2 * T)
@@ -330,6 +350,37 @@ def test_a_hinge_with_coulomb_friction_decelerates_uniformly_then_stops(make, en
     assert angle_late == pytest.approx(5.0 * stop / 2, rel=0.02)  # the area under ω(t)
 
 
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("hand", HANDS)
+@pytest.mark.parametrize("obj", OBJECTS)
+def test_a_hinge_with_coulomb_friction_holds_below_its_bound(make, engine, hand, obj):
+    """Coulomb's law at rest (docs/physics.md, "MuJoCo", the criterion): under object.hinge_friction 0.01
+    N·m, a torque of half of it turns the object by less than 0.01 rad in a trial's 3 s and leaves |ω|
+    under 0.01 rad / 3 s at its end, at the hand's physics step; twice the bound turns it (the push
+    reaches the hinge)."""
+    sim = make(engine, FAR, f"hand={hand}", f"object={obj}", "object.hinge_friction=0.01")
+    (held, omega), (pushed, _) = push(sim, engine, 0.005, 3.0), push(sim, engine, 0.02, 0.1)
+    print(f"{engine} {hand} {obj}: {held:.2e} rad and {omega:.2e} rad/s after 3 s under half the bound, "
+          f"{pushed:.2f} rad in 0.1 s under twice it")
+    assert pushed > 0.1
+    assert abs(held) < 0.01 and abs(omega) < 0.01 / 3.0
+
+
+def test_mujoco_hardens_the_hinges_friction_row_alone(make):
+    """physics.hinge_friction_solref/solimp reach the hinge's dof and no other: the hand's joints keep
+    MuJoCo's default friction parameters, the contacts physics.solref/solimp."""
+    sim = make("mujoco", FAR)
+    m, phys = sim.model, sim.cfg.physics
+    hinge = m.joint("hinge").dofadr[0]
+    np.testing.assert_array_equal(m.dof_solref[hinge], phys.hinge_friction_solref)
+    np.testing.assert_array_equal(m.dof_solimp[hinge], phys.hinge_friction_solimp)
+    default = mujoco.MjSpec().worldbody.add_body().add_joint()
+    others = [d for d in range(m.nv) if d != hinge]
+    np.testing.assert_array_equal(m.dof_solref[others], [default.solref_friction] * len(others))
+    np.testing.assert_array_equal(m.dof_solimp[others], [default.solimp_friction] * len(others))
+    np.testing.assert_array_equal(m.geom_solimp, [phys.solimp] * m.ngeom)
+
+
 # -- bad input --------------------------------------------------------------------------------------
 @pytest.mark.parametrize("overrides, needle", [
     (["physics=pybullet", "physics.iterations=30"], "physics.iterations=30 is MuJoCo's"),
@@ -359,6 +410,55 @@ def test_a_step_at_which_mujoco_blows_up_is_detected(make, tmp_path, monkeypatch
     with pytest.raises(PhysicsDiverged, match=r"lower physics\.timestep\.icub \(now 0\.01 s\)"):
         sim.run_trial(sim.hand.out_to_q_des(sine()))
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+# -- the paper grid on MuJoCo ----------------------------------------------------------------------
+def with_hydra(overrides):
+    from hydra import compose, initialize_config_dir
+    from cpg_lab.config.compose import CONF
+    from cpg_lab.config.schema import register_configs
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        return compose("config", overrides=list(overrides), return_hydra_config=True)
+
+
+@pytest.mark.parametrize("hand", HANDS)
+def test_the_mujoco_paper_grid_is_pybullets_on_mujoco_in_its_own_folders(hand):
+    """paper_<hand>_mujoco: every value of paper_<hand> with physics=mujoco (its calibrated hinge and
+    unit among them), the same sweep, under its own experiment name: outputs/multirun/paper_<hand>_mujoco."""
+    from omegaconf import OmegaConf
+    grid = with_hydra([f"+experiment=paper_{hand}_mujoco"])
+    same = with_hydra([f"+experiment=paper_{hand}", "physics=mujoco"])
+    assert grid.hydra.sweeper.params == same.hydra.sweeper.params
+    assert grid.experiment_name == f"paper_{hand}_mujoco" and same.experiment_name == f"paper_{hand}"
+    job = {k: v for k, v in OmegaConf.to_container(grid).items() if k not in ("hydra", "experiment_name")}
+    assert job == {k: v for k, v in OmegaConf.to_container(same).items() if k not in ("hydra", "experiment_name")}
+    assert grid.physics.engine == "mujoco" and grid.hand.name == hand and grid.trials == 5000
+    assert grid.hydra.sweep.dir.endswith(f"outputs/multirun/paper_{hand}_mujoco")
+
+
+def test_one_command_starts_the_mujoco_grid(tmp_path):
+    """PHYSICS=mujoco scripts/paper_grid.sh, with a stand-in for Python that writes down what it is asked
+    to run: the MuJoCo experiments, their own output and reference folders; an unknown engine, one line."""
+    log, stub = tmp_path / "calls", tmp_path / "python"
+    stub.write_text(f'#!/bin/sh\necho "$@" >> {log}\n')
+    stub.chmod(0o755)
+    env = {**os.environ, "PHYSICS": "mujoco", "SEEDS": "0", "PYTHON": str(stub),
+           "OUTPUT_DIR": str(tmp_path / "outputs")}
+    res = subprocess.run(["bash", str(ROOT / "scripts" / "paper_grid.sh")], env=env, capture_output=True, text=True,
+                         timeout=60)
+    assert res.returncode == 0, res.stderr
+    calls = log.read_text().splitlines()
+    runs = [c for c in calls if c.startswith("run.py")]
+    assert [r.split()[1] for r in runs] == ["+experiment=paper_dlr_mujoco", "+experiment=paper_icub_mujoco"]
+    assert all("-m seed=0" in r for r in runs)
+    copies = [c for c in calls if c.startswith("-m analysis.downsample")]
+    assert copies and all(c.endswith("--to analysis/reference/paper_grid_mujoco") for c in copies)
+    assert not any("multirun/paper_dlr " in c or "multirun/paper_icub " in c for c in calls)
+    bad = subprocess.run(["bash", str(ROOT / "scripts" / "paper_grid.sh")], env={**env, "PHYSICS": "bullet"},
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "PHYSICS=bullet" in bad.stderr
+    assert log.read_text().splitlines() == calls  # nothing ran
 
 
 # -- the real app -----------------------------------------------------------------------------------
@@ -420,7 +520,7 @@ def test_recorded_contact_force_is_the_sum_of_the_contacts_normal_forces(make, e
           f"object turned {rec.object_angle[-1] - rec.object_angle[-50]:.2e} rad in the last 0.5 s")
     assert rec.contact[-1] in (1, 3)
     if engine == "mujoco":
-        assert abs(rec.object_angle[-1] - rec.object_angle[-50]) < 1e-2  # a creep, MuJoCo's friction being soft
+        assert abs(rec.object_angle[-1] - rec.object_angle[-50]) < 1e-3  # at rest: the hinge holds the push
     assert rec.force_index[-1] == pytest.approx(normal, rel=0.02)
 
 
