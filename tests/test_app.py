@@ -276,3 +276,20 @@ def test_a_finished_run_keeps_the_config_it_was_made_with(tmp_path):
     assert (folder / ".hydra" / "config.yaml").read_text() == made_with
     res = run(["trials=3", *FAST, "progress=none"], tmp_path)  # a presentation key: no warning
     assert "finished under another config" not in res.stderr + res.stdout and "skipped" in res.stderr + res.stdout
+
+
+def test_a_key_added_later_with_a_null_default_leaves_a_run_the_same_run(tmp_path):
+    """Runs made before a schema gained an optional (null) key, or by a version that wrote null keys
+    into its identity, are still the same run: skipped without a warning."""
+    from cpg_lab.app.experiment import same_identity
+    now = "a: 1\nb:\n  c: 2\n"
+    assert same_identity("a: 1\nb:\n  c: 2\n  new: null\n", now) and same_identity(now, now)
+    assert not same_identity("a: 1\nb:\n  c: 3\n", now) and not same_identity("a: 1\nb:\n  c: 2\n  new: 0\n", now)
+    run(["trials=3", *FAST], tmp_path)
+    folder = run_dirs(tmp_path, "runs")[0]
+    saved = folder / "run_config" / "identity.yaml"
+    assert "null" not in saved.read_text() and "\nphysics:\n" in saved.read_text()
+    saved.write_text(saved.read_text().replace("physics:\n", "physics:\n  added_later: null\n", 1))
+    res = run(["trials=3", *FAST], tmp_path)
+    assert "is finished (result.json): skipped" in res.stderr + res.stdout
+    assert "another config" not in res.stderr + res.stdout

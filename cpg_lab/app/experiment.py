@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from cpg_lab import records
@@ -32,14 +33,31 @@ PRESENTATION_KEYS = ("overwrite", "progress", "log_every", "paths")
 
 
 def identity(cfg: DictConfig) -> str:
-    """The config that decides a run's numbers, as YAML: a checkpoint only resumes under the same one."""
+    """The config that decides a run's numbers, as YAML: a checkpoint only resumes under the same one.
+    Keys set to null are left out: null is "the engine's or the learner's own default", so a key added
+    to the schema later with a null default leaves the runs made before it the same run."""
     plain = OmegaConf.to_container(cfg, resolve=True)
     for key in PRESENTATION_KEYS:
         plain.pop(key, None)
     plain.pop("hydra", None)
     if not plain.get("curriculum", {}).get("objects"):
         plain.pop("curriculum", None)  # one object: the curriculum decides nothing
-    return OmegaConf.to_yaml(OmegaConf.create(plain), sort_keys=True)
+    return _canonical(plain)
+
+
+def same_identity(saved: str, now: str) -> bool:
+    """Whether an identity written by a run (perhaps with the null keys of older versions) is `now`'s."""
+    return saved == now or _canonical(yaml.safe_load(saved)) == now
+
+
+def _canonical(plain: dict) -> str:
+    return OmegaConf.to_yaml(OmegaConf.create(_without_nulls(plain)), sort_keys=True)
+
+
+def _without_nulls(node):
+    if isinstance(node, dict):
+        return {k: _without_nulls(v) for k, v in node.items() if v is not None}
+    return node
 
 
 def validate_run(cfg: DictConfig) -> None:
@@ -210,7 +228,8 @@ def _run_owned(cfg: DictConfig, folder: RunFolder) -> dict:
     run_dir = folder.path
     me = identity(cfg)
     if folder.finished and not cfg.overwrite:
-        if folder.restore_first_config(me):
+        saved = folder.restore_first_config()
+        if saved is not None and not same_identity(saved, me):
             log.warning("%s was finished under another config than this command composes now (a default "
                         "changed?): skipped, and its .hydra/ put back as it was run; overwrite=true re-runs "
                         "it under today's config", run_dir)
@@ -222,7 +241,7 @@ def _run_owned(cfg: DictConfig, folder: RunFolder) -> dict:
         if cfg.overwrite:
             folder.clear()
         checkpoint = folder.load_checkpoint()  # a bad checkpoint is one line
-        if checkpoint is not None and checkpoint[0]["config"] != me:
+        if checkpoint is not None and not same_identity(checkpoint[0]["config"], me):
             raise ConfigError(f"checkpoint in {run_dir} was made with another config: delete it, or run "
                               "with overwrite=true, to start this one afresh")
         folder.keep_first_config(me)
