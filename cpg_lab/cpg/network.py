@@ -233,6 +233,11 @@ class CPGNetwork:
     def n_oscillators(self) -> int:
         return len(self._osc_labels)
 
+    def ranges(self) -> dict[str, tuple[float, float]]:
+        """Each learner output's range (name → (min, max), in `output_names`' order): y = 0 and 1
+        map onto its ends (a gate's y onto [0, 1], before Eq 5 normalises the gates)."""
+        return {n: (float(lo), float(lo + span)) for n, lo, span in zip(self.output_names, self._lo, self._span)}
+
     def drivers(self, slot: str) -> list[str]:
         """The oscillators ('expert.oscillator') driving a slot; empty: the slot is held at out = 0."""
         d = self.slots.index(slot)

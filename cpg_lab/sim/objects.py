@@ -58,6 +58,12 @@ def validate_object(obj_cfg) -> None:
             raise ConfigError(f"object.{key}={obj_cfg[key]}: must be ≥ 0")
 
 
+def physics_step(cfg) -> float:
+    """PyBullet's physics step (s) of a composed run config: controller.control_dt / hand.substeps, the
+    step Simulation takes the hand and the object through (and the damper's stability depends on)."""
+    return cfg.controller.control_dt / int(cfg.hand.substeps)
+
+
 def damping_step(hinge_damping: float, inertia: float, physics_dt: float) -> float:
     """x = dt·c/I: the share of the hinge's speed the explicit damper takes in one physics step."""
     return physics_dt * hinge_damping / inertia

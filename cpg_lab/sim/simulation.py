@@ -10,7 +10,7 @@ from cpg_lab.config.errors import ConfigError, PhysicsDiverged
 from cpg_lab.sim.client import make_client
 from cpg_lab.sim.controller import pd_torque
 from cpg_lab.sim.hand import DOF_SLOTS, Hand
-from cpg_lab.sim.objects import HingedObject, object_radius
+from cpg_lab.sim.objects import HingedObject, object_radius, physics_step
 from cpg_lab.sim.reward import reward_divisor, reward_of_rotation
 from cpg_lab.records import CONTACT_STATES, FINGERS, contact_column, dof_column, force_column, tip_column
 
@@ -86,7 +86,7 @@ class Simulation:
         self.cfg = cfg
         self.steps = int(cfg.task.steps)
         self.substeps = int(hand_cfg.substeps)
-        self.physics_dt = ctrl.control_dt / self.substeps
+        self.physics_dt = physics_step(cfg)
         self.max_velocity = float(ctrl.max_joint_velocity)
         self.max_excursion = math.radians(ctrl.max_range_excursion_deg)
         self.client = c = make_client(self.physics_dt, list(ctrl.gravity), int(ctrl.solver_iterations))
