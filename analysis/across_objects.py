@@ -45,15 +45,6 @@ SUMMARY_COLUMNS = [*GROUP, "n", "n_unfinished", "seeds", "held_out_mean", "held_
 ACROSS, PER_OBJECT = "trained across objects", "per-object training"
 
 
-def _subset(runs: Runs, mask) -> Runs:
-    r = runs.runs[np.asarray(mask, dtype=bool)].reset_index(drop=True)
-    ids = set(r["run"])
-    t = runs.trials[runs.trials["run"].isin(ids)].reset_index(drop=True)
-    return Runs(runs=r, trials=t, skipped=runs.skipped,
-                configs={k: v for k, v in runs.configs.items() if k in ids},
-                results={k: v for k, v in runs.results.items() if k in ids})
-
-
 def is_curriculum(runs) -> pd.Series:
     r = runs.runs if isinstance(runs, Runs) else runs
     if "curriculum" not in r.columns:
@@ -66,8 +57,8 @@ def split_runs(runs: Runs) -> tuple[Runs, Runs]:
     curriculum run."""
     cur = is_curriculum(runs)
     if not cur.any():
-        return runs, _subset(runs, cur)
-    return _subset(runs, ~cur), _subset(runs, cur)
+        return runs, runs.select(cur)
+    return runs.select(~cur), runs.select(cur)
 
 
 def _same(a, b) -> bool:

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from . import paper_values
+from .learning_speed import EARLY_FRACTION
 from .selection import cpg_label, hand_label
 from .loading import (SIZES, SPLIT_KEYS, cpg_key, cpg_sort_key, rows_at, split_groups, split_label,
                       varying_split_keys)
@@ -33,8 +34,50 @@ ALTERNATING_PER_S = 1.0   # finger_alternations per second of the rollout: index
 COLUMNS = ["claim", "check", *SPLIT_KEYS, "holds", "of", "detail", "paper_holds", "paper_of",
            "paper_detail"]
 
+# The checks' names, and the paper's best CPG per hand and object group (claim 3): one wording for
+# every table that counts the claims (here and claims_over_seeds.py).
+ICUB_ABOVE_DLR_BEST = "iCub > DLR, each hand's best CPG per object"
+ICUB_ABOVE_DLR_PER_CPG = "iCub > DLR, per CPG"
+ICUB_FALLS_WITH_SIZE = "iCub: large below small, per shape"
+DLR_FLATTER = "DLR: spread across sizes below the iCub's, per shape"
+PAPER_BEST = (("icub", "H", lambda r: r["size"] in ("small", "medium"), "small and medium objects"),
+              ("icub", "C", lambda r: r["size"] == "large", "large objects"),
+              ("dlr", "C", lambda r: r["shape"] in ("sphere", "cylinder"), "spheres and cylinders"),
+              ("dlr", "H", lambda r: r["shape"] == "cube", "cubes"))   # (hand, CPG, where, objects)
 
-def _fmt(x: float) -> str:
+
+def s_worst_check(hand) -> str:
+    return f"{hand_label(hand)}: CPG-S worst"
+
+
+def best_on_check(hand, cpg, objects: str) -> str:
+    return f"{hand_label(hand)}: {cpg_label(cpg)} best on {objects}"
+
+
+def alternates_check(hand) -> str:
+    return (f"{hand_label(hand)}: the best CPG alternates thumb and index "
+            f"(≥ {ALTERNATING_PER_S:g} change/s, last rollout)")
+
+
+def learns_check(hand) -> str:
+    return f"{hand_label(hand)} learns: final reward above the first {EARLY_FRACTION:.0%}'s, per object × CPG"
+
+
+def h_faster_check(hand) -> str:
+    return f"{hand_label(hand)}: CPG-H reaches the common level before the best single CPG"
+
+
+def h_earlier_check(hand) -> str:
+    return f"{hand_label(hand)}: CPG-H's reward over the first {EARLY_FRACTION:.0%} above the best single CPG's"
+
+
+def claim_split_keys(frame: pd.DataFrame) -> list[str]:
+    """The SPLIT_KEYS the claims are checked apart by: those that vary within some hand."""
+    return sorted({k for _h, t in frame.groupby("hand") for k in varying_split_keys(t)}, key=SPLIT_KEYS.index)
+
+
+def short_number(x: float) -> str:
+    """One decimal from 10 on, two below."""
     return f"{x:.1f}" if abs(x) >= 10 else f"{x:.2f}"
 
 
@@ -62,14 +105,15 @@ def _ratio_check(cells: pd.DataFrame) -> list[dict]:
     if len(both):
         r = (i[both] / d[both]).replace([np.inf, -np.inf], np.nan)
         lost = [_obj(*k) for k in both if not i[k] > d[k]]
-        out.append(_check(1, "iCub > DLR, each hand's best CPG per object", [i[k] > d[k] for k in both],
-                          f"ratio {_fmt(r.min())}–{_fmt(r.max())}×" + (f"; not on {', '.join(lost)}" if lost else "")))
+        out.append(_check(1, ICUB_ABOVE_DLR_BEST, [i[k] > d[k] for k in both],
+                          f"ratio {short_number(r.min())}–{short_number(r.max())}×"
+                          + (f"; not on {', '.join(lost)}" if lost else "")))
     v = cells.set_index(["hand", "size", "shape", "cpg"])["value"]
     i, d = v.xs("icub"), v.xs("dlr")
     both = i.index.intersection(d.index)
     if len(both):
         lost = [f"{cpg_label(k[2])} {_obj(*k[:2])}" for k in both if not i[k] > d[k]]
-        out.append(_check(1, "iCub > DLR, per CPG", [i[k] > d[k] for k in both],
+        out.append(_check(1, ICUB_ABOVE_DLR_PER_CPG, [i[k] > d[k] for k in both],
                           f"not on {', '.join(lost)}" if lost else "all"))
     return out
 
@@ -85,16 +129,16 @@ def _size_checks(cells: pd.DataFrame) -> list[dict]:
         vals = s[list(SIZES)].to_numpy(dtype=float)
         falls[(hand, shape)] = vals[-1] < vals[0]
         spread[(hand, shape)] = (vals.max() - vals.min()) / vals.mean() if vals.mean() else np.nan
-        parts.setdefault(hand, []).append(f"{shape}s " + " → ".join(_fmt(x) for x in vals)
+        parts.setdefault(hand, []).append(f"{shape}s " + " → ".join(short_number(x) for x in vals)
                                           + (f" ({(vals[-1] / vals[0] - 1) * 100:+.0f}%)" if vals[0] else ""))
     out = []
     icub = [sh for (h, sh) in falls if h == "icub"]
     if icub:
-        out.append(_check(2, "iCub: large below small, per shape", [falls[("icub", sh)] for sh in icub],
+        out.append(_check(2, ICUB_FALLS_WITH_SIZE, [falls[("icub", sh)] for sh in icub],
                           "; ".join(parts["icub"])))
     shapes = [sh for (h, sh) in spread if h == "dlr" and ("icub", sh) in spread]
     if shapes:
-        out.append(_check(2, "DLR: spread across sizes below the iCub's, per shape",
+        out.append(_check(2, DLR_FLATTER,
                           [spread[("dlr", sh)] < spread[("icub", sh)] for sh in shapes],
                           "; ".join(parts["dlr"]) + "; relative spread DLR / iCub "
                           + ", ".join(f"{sh} {spread[('dlr', sh)]:.2f} / {spread[('icub', sh)]:.2f}"
@@ -112,19 +156,15 @@ def _best_cpg_checks(cells: pd.DataFrame) -> list[dict]:
             w = worst[worst["hand"] == hand]
             if len(w):
                 other = [f"{_obj(r.size, r.shape)} ({cpg_label(r.cpg)})" for r in w.itertuples() if r.cpg != "S"]
-                out.append(_check(3, f"{hand_label(hand)}: CPG-S worst", (w["cpg"] == "S").tolist(),
+                out.append(_check(3, s_worst_check(hand), (w["cpg"] == "S").tolist(),
                                   f"not on {', '.join(other)}" if other else "all"))
     best = _best(cells)
-    groups = (("icub", "H", lambda r: r["size"] in ("small", "medium"), "small and medium objects"),
-              ("icub", "C", lambda r: r["size"] == "large", "large objects"),
-              ("dlr", "C", lambda r: r["shape"] in ("sphere", "cylinder"), "spheres and cylinders"),
-              ("dlr", "H", lambda r: r["shape"] == "cube", "cubes"))
-    for hand, cpg, where, label in groups:
+    for hand, cpg, where, label in PAPER_BEST:
         b = best[(best["hand"] == hand) & best.apply(where, axis=1)] if len(best) else best
         if cpg not in cpgs or b.empty:
             continue
         won = [f"{_obj(r.size, r.shape)} {cpg_label(r.cpg)}" for r in b.itertuples() if r.cpg != cpg]
-        out.append(_check(3, f"{hand_label(hand)}: {cpg_label(cpg)} best on {label}",
+        out.append(_check(3, best_on_check(hand, cpg, label),
                           (b["cpg"] == cpg).tolist(), f"instead: {', '.join(won)}" if won else "all"))
     return out
 
@@ -148,8 +188,7 @@ def finger_checks(cells: pd.DataFrame, finger_use: pd.DataFrame | None) -> list[
         which = ", ".join(f"{cpg_label(c)} {int((v >= ALTERNATING_PER_S).sum())}/{len(v)}"
                           for c, v in sorted(per_cpg, key=lambda cv: cpg_sort_key(cv[0])))
         yes = [f"{_obj(r.size, r.shape)} ({cpg_label(r.cpg)})" for r, a in zip(b, alt) if a]
-        out.append(_check(3, f"{hand_label(hand)}: the best CPG alternates thumb and index "
-                             f"(≥ {ALTERNATING_PER_S:g} change/s, last rollout)", alt,
+        out.append(_check(3, alternates_check(hand), alt,
                           (f"on {', '.join(yes)}" if yes else "on none") + f"; objects where each CPG does: {which}"))
     return out
 
@@ -173,14 +212,14 @@ def speed_checks(summary: pd.DataFrame | None, mixtures: pd.DataFrame | None) ->
             c = summary[summary["hand"].map(paper_values.paper_hand) == hand]
             if len(c):
                 up = c["final_reward"] > c["early_reward"]
-                out.append(_check(1, f"{name} learns: final reward above the first 20%'s, per object × CPG",
+                out.append(_check(1, learns_check(hand),
                                   up.tolist(), f"not on {_cells_where(c, ~up)}" if not up.all() else "all"))
         if summary is not None and len(summary) and "h_faster" in summary:
             h = summary[(summary["hand"].map(paper_values.paper_hand) == hand) & summary["h_faster"].notna()]
             if len(h):
-                out.append(_check(4, f"{name}: CPG-H reaches the common level before the best single CPG",
+                out.append(_check(4, h_faster_check(hand),
                                   (h["h_faster"] == 1).tolist(), _objects_where(h, h["h_faster"] == 1)))
-                out.append(_check(4, f"{name}: CPG-H's reward over the first 20% above the best single CPG's",
+                out.append(_check(4, h_earlier_check(hand),
                                   (h["h_earlier"] == 1).tolist(), _objects_where(h, h["h_earlier"] == 1)))
         if mixtures is not None and len(mixtures):
             m = mixtures[(mixtures["hand"].map(paper_values.paper_hand) == hand) & (mixtures["n"] >= 2)]
@@ -218,8 +257,7 @@ def claims_table(table: pd.DataFrame, speed_summary: pd.DataFrame | None = None,
     rows = []
     if table.empty:
         return pd.DataFrame(columns=COLUMNS)
-    keys = sorted({k for _h, t in table.groupby("hand") for k in varying_split_keys(t)}, key=SPLIT_KEYS.index)
-    for levels, t in split_groups(table, keys):
+    for levels, t in split_groups(table, claim_split_keys(table)):
         cells = _cells(t, "mean")
         ours = reward_checks(cells) + finger_checks(cells, rows_at(finger_use, levels))
         paper = {(c["claim"], c["check"]): c for c in reward_checks(_cells(t[t["mean"].notna()], "paper"))}
@@ -233,7 +271,9 @@ def claims_table(table: pd.DataFrame, speed_summary: pd.DataFrame | None = None,
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
-def to_markdown(claims: pd.DataFrame) -> str:
+def to_markdown(claims: pd.DataFrame, left_out: str = "") -> str:
+    """The checks per ablation level beside the paper's; ``left_out``: a closing line on the runs not
+    counted (hinge_stability.left_out_note)."""
     lines = []
     keys = varying_split_keys(claims)
     for levels, c in (split_groups(claims) if keys else [({}, claims)]):
@@ -248,12 +288,15 @@ def to_markdown(claims: pd.DataFrame) -> str:
     lines.append("Means over finished seeds of the final reward (mean over the last 5% of trials); best "
                  "CPG per hand and object. The paper's column runs the same checks on its Tables 3–4, "
                  "restricted to the hands, objects and CPGs run here. Claim 4: learning_speed.md.")
+    if left_out:
+        lines += ["", left_out]
     return "\n".join(lines) + "\n"
 
 
-def draw_claims(table: pd.DataFrame, out_dir, speed_summary=None, mixtures=None, finger_use=None) -> list:
+def draw_claims(table: pd.DataFrame, out_dir, speed_summary=None, mixtures=None, finger_use=None,
+                left_out: str = "") -> list:
     """What draw_all writes: [(name, files, data)] — claims.{csv,md}; nothing without a check."""
     c = claims_table(table, speed_summary, mixtures, finger_use)
     if c.empty:
         return []
-    return [("claims", write_csv_and_markdown(c, out_dir, "claims", to_markdown(c)), c)]
+    return [("claims", write_csv_and_markdown(c, out_dir, "claims", to_markdown(c, left_out)), c)]

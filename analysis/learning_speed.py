@@ -87,6 +87,13 @@ def _curve(g: pd.DataFrame, window: int) -> tuple[np.ndarray, np.ndarray]:
     return _trials_done(g), moving_average(g["reward"].to_numpy(dtype=float), rows_for_window(g, window))
 
 
+def trials_to_reach(trials_of_run: pd.DataFrame, level: float, window: int, n_trials: float) -> float:
+    """The trials one run (its rows of trials) takes until its ``window``-trial moving average reaches
+    ``level``; a run that never does counts as its length ``n_trials`` (censored: a lower bound)."""
+    t = trials_to_level(*_curve(trials_of_run, window), level)
+    return t if np.isfinite(t) else float(n_trials)
+
+
 def run_speed_table(runs: Runs, window: int = 50, early: float = EARLY_FRACTION) -> pd.DataFrame:
     """One row per finished run (not trained across objects): its keys, final reward,
     ``trials_to_half``, ``early_reward``, ``peak_reward`` and ``fell_at`` (``fall``: NaN unless the run
@@ -148,9 +155,8 @@ def speed_summary(runs: Runs, per_run: pd.DataFrame, window: int = 50) -> pd.Dat
     trials = runs.trials.groupby("run", observed=True, sort=False)
 
     def mean_trials_to(block_runs: pd.DataFrame, level: float) -> float:
-        """A seed that never reaches the level counts as its run's length (censored: a lower bound)."""
-        t = [trials_to_level(*_curve(trials.get_group(r), window), level) for r in block_runs["run"]]
-        return float(np.mean([x if np.isfinite(x) else n for x, n in zip(t, block_runs["n_trials"])]))
+        return float(np.mean([trials_to_reach(trials.get_group(r), level, window, n)
+                              for r, n in zip(block_runs["run"], block_runs["n_trials"])]))
 
     block = [k for k in keys if k != "cpg"]
     for lv, b in s.groupby(block, sort=False, dropna=False):
@@ -299,10 +305,12 @@ def to_markdown(summary: pd.DataFrame, mixtures: pd.DataFrame, window: int = 50,
 
 @dataclass(frozen=True)
 class SpeedTables:
-    """The learning-speed frames: the summary per cell, CPG-H's gate mixtures, the runs that fell."""
+    """The learning-speed frames: the summary per cell, CPG-H's gate mixtures, the runs that fell, and
+    the run_speed_table they were made from (one row per finished run)."""
     summary: pd.DataFrame
     mixtures: pd.DataFrame
     fallen: pd.DataFrame
+    per_run: pd.DataFrame
 
 
 def speed_tables(runs: Runs, window: int = 50) -> SpeedTables | None:
@@ -310,7 +318,7 @@ def speed_tables(runs: Runs, window: int = 50) -> SpeedTables | None:
     per_run = run_speed_table(runs, window)
     if per_run.empty:
         return None
-    return SpeedTables(speed_summary(runs, per_run, window), gate_mixtures(per_run), fallen_runs(per_run))
+    return SpeedTables(speed_summary(runs, per_run, window), gate_mixtures(per_run), fallen_runs(per_run), per_run)
 
 
 def draw_learning_speed(runs: Runs, out_dir, window: int = 50) -> list:

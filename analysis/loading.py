@@ -285,6 +285,16 @@ class Runs:
                               else pd.DataFrame(columns=["run", "rollout_trial", "step", *KEYS]))
         return self._rollouts
 
+    def select(self, mask) -> "Runs":
+        """The runs where ``mask`` (one bool per row of ``runs``) holds, with their trials, configs and
+        results (``skipped`` kept as it is)."""
+        r = self.runs[np.asarray(mask, dtype=bool)].reset_index(drop=True)
+        ids = set(r["run"])
+        t = self.trials[self.trials["run"].isin(ids)].reset_index(drop=True)
+        return Runs(runs=r, trials=t, skipped=self.skipped,
+                    configs={k: v for k, v in self.configs.items() if k in ids},
+                    results={k: v for k, v in self.results.items() if k in ids})
+
     def subset(self, **where) -> pd.DataFrame:
         """Rows of ``runs`` matching key=value (value may be a list)."""
         m = pd.Series(True, index=self.runs.index)

@@ -114,3 +114,16 @@ def slot_label(slot, opposition=None) -> str:
     return slot
 
 
+def one_swing(out: np.ndarray, skip: int = 100) -> tuple[np.ndarray, int, int]:
+    """Samples of one period of ``out``, from a peak to (not including) the next, after ``skip``
+    transient steps. Returns (samples, start index, index of the minimum within the samples)."""
+    x = np.asarray(out, dtype=float)
+    start = min(skip, max(len(x) - 3, 0))
+    y = x[start:]
+    peaks = [i for i in range(1, len(y) - 1) if y[i] > y[i - 1] and y[i] >= y[i + 1]]
+    for a, b in zip(peaks, peaks[1:]):
+        if b - a >= 4:
+            seg = y[a:b]
+            return seg, start + a, int(np.argmin(seg))
+    seg = y[:18]
+    return seg, start, int(np.argmin(seg)) if len(seg) else 0

@@ -14,7 +14,8 @@ from typing import Any, Callable
 
 import pandas as pd
 
-from . import across_objects, claims, factorial, learning_speed, measures, tables
+from . import (across_objects, bounds, claims, claims_over_seeds, factorial, hinge_stability, learning_speed, measures,
+               tables)
 from .animation import animate_rollout
 from .figures import gates as fg
 from .figures import learners as fl
@@ -76,6 +77,8 @@ class Inputs:
     table: pd.DataFrame | None = None                    # final_reward
     speed: learning_speed.SpeedTables | None = None      # learning_speed
     fingers: pd.DataFrame | None = None                  # finger_use
+    stability: pd.DataFrame | None = None                # hinge_stability: the damped runs, valid or not
+    claim_inputs: ClaimInputs | None = None              # claim_inputs: what the claims read
     done: dict = field(default_factory=dict)             # {name: {"files", "data"}} written so far
 
 
@@ -104,11 +107,11 @@ def _learning_speed(i: Inputs) -> Output:   # claim 4
     return [] if i.speed is None else learning_speed.write_learning_speed(i.speed, i.out_dir, i.window)
 
 
-def _csv(out_dir: Path, name: str, data: pd.DataFrame) -> Output:
+def _csv(out_dir: Path, name: str, data: pd.DataFrame, float_format: str = "%.4f") -> Output:
     if not len(data):
         return []
     csv = out_dir / f"{name}.csv"
-    data.to_csv(csv, index=False, float_format="%.4f")
+    data.to_csv(csv, index=False, float_format=float_format)
     return [(name, [csv], data)]
 
 
@@ -121,11 +124,56 @@ def _joint_rhythm(i: Inputs) -> Output:
     return _csv(i.out_dir, "joint_rhythm", measures.joint_rhythm_data(i.runs))
 
 
+def _hinge_stability(i: Inputs) -> Output:   # damped runs the physics could not carry: out of the claims
+    i.stability = hinge_stability.hinge_stability_table(i.runs)
+    return _csv(i.out_dir, "hinge_stability", i.stability, "%.4g")   # inertias of 1e-6 kg·m²
+
+
+@dataclass(frozen=True)
+class ClaimInputs:
+    """What the claims read, of the valid runs only (those of hinge_stability left out)."""
+    runs: Runs
+    table: pd.DataFrame
+    speed: learning_speed.SpeedTables | None
+    fingers: pd.DataFrame | None
+
+
+def _claim_inputs(i: Inputs) -> Output:
+    """The final-reward table, learning speed and finger use of the valid runs: Inputs' own when every
+    run is valid, else computed again without the invalid ones."""
+    valid = hinge_stability.valid_runs(i.runs, i.stability)
+    if valid is i.runs:
+        i.claim_inputs = ClaimInputs(i.runs, i.table, i.speed, i.fingers)
+    else:
+        fingers = None if i.fingers is None else i.fingers[i.fingers["run"].isin(valid.runs["run"])]
+        i.claim_inputs = ClaimInputs(valid, tables.final_reward_table(valid),
+                                     learning_speed.speed_tables(valid, i.window), fingers)
+    return []
+
+
 def _claims(i: Inputs) -> Output:   # the paper's claims 1–4 (docs/reproduction.md)
-    speed = i.speed
-    summary = None if speed is None else speed.summary
-    mixtures = None if speed is None or not len(speed.mixtures) else speed.mixtures
-    return claims.draw_claims(i.table, i.out_dir, summary, mixtures, i.fingers)
+    c = i.claim_inputs
+    summary = None if c.speed is None else c.speed.summary
+    mixtures = None if c.speed is None or not len(c.speed.mixtures) else c.speed.mixtures
+    return claims.draw_claims(c.table, i.out_dir, summary, mixtures, c.fingers,
+                              hinge_stability.left_out_note(i.stability))
+
+
+def _claims_over_seeds(i: Inputs) -> Output:   # the same claims, every comparison with its interval over seeds
+    c = i.claim_inputs
+    return claims_over_seeds.draw_claims_over_seeds(c.runs, c.speed, c.fingers, i.out_dir, i.window,
+                                                    hinge_stability.left_out_note(i.stability), grid=i.runs.runs)
+
+
+def _table5(i: Inputs) -> Output:   # Table 5 number for number
+    t5 = bounds.table5_comparison(i.runs)
+    if not (t5["source"] == "run").any():
+        return []
+    return [("table5", tables.write_csv_and_markdown(t5, i.out_dir, "table5", bounds.table5_markdown(t5)), t5)]
+
+
+def _pinned_parameters(i: Inputs) -> Output:   # the learned CPG parameters at a bound of their ranges
+    return _csv(i.out_dir, "pinned_parameters", bounds.pinned_share_table(bounds.pinned_parameters(i.runs)))
 
 
 def _per_hand(i: Inputs) -> Output:
@@ -194,7 +242,12 @@ STEPS: tuple[Step, ...] = (
     Step("learning_speed", _learning_speed, makes=("speed",)),
     Step("finger_use", _finger_use, makes=("fingers",)),
     Step("joint_rhythm", _joint_rhythm),
-    Step("claims", _claims, needs=("table", "speed", "fingers")),
+    Step("hinge_stability", _hinge_stability, makes=("stability",)),
+    Step("claim_inputs", _claim_inputs, needs=("table", "speed", "fingers", "stability"), makes=("claim_inputs",)),
+    Step("claims", _claims, needs=("claim_inputs",)),
+    Step("claims_over_seeds", _claims_over_seeds, needs=("claim_inputs",)),
+    Step("table5", _table5),
+    Step("pinned_parameters", _pinned_parameters),
     Step("per_hand", _per_hand, needs=("table",)),
     Step("learners", _learners),
     Step("across_objects", _across_objects),

@@ -129,6 +129,24 @@ def pick_runs(runs: Runs, hand, obj, pick="median", need_rollout=True) -> pd.Dat
     return pd.DataFrame(chosen).reset_index(drop=True) if chosen else df.iloc[:0]
 
 
+def out_vector_cell(runs: Runs, hand=None, cpg=None) -> tuple:
+    """(hand, cpg, runs with a rollout) of the cell the paper's Table 5 is read from: the DLR hand (else
+    the first hand), its spheres (else all its objects), CPG-H (else the first CPG) — ``hand`` and
+    ``cpg`` as given when they are. No run with a rollout: (hand, cpg, an empty frame)."""
+    r = runs.runs[runs.runs["n_rollouts"] > 0]
+    if not len(r):
+        return hand, cpg, r
+    if hand is None:
+        hand = next((h for h in r["hand"].unique() if paper_hand(h) == "dlr"), runs.hands[0])
+    r = r[r["hand"] == hand]
+    spheres = r[r["shape"] == "sphere"]
+    r = spheres if len(spheres) else r
+    if cpg is None:
+        keys = {cpg_key(c): c for c in r["cpg"].unique()}
+        cpg = keys.get("H", cpgs_of(r)[0] if len(r) else None)
+    return hand, cpg, r[r["cpg"] == cpg]
+
+
 def moving_average(x: np.ndarray, window: int) -> np.ndarray:
     """Trailing moving average; the first window-1 points average what exists so far."""
     x = np.asarray(x, dtype=float)

@@ -446,7 +446,8 @@ def test_cli_several_paths_into_out(small, tmp_path):
         "final_reward.csv", "final_reward.md", "final_reward_dlr.png", "final_reward_icub.png",
         "reward_curves_dlr.png", "reward_curves_icub.png", "out_vector.csv", "out_vector.png",
         "learning_speed.csv", "learning_speed.md", "gate_mixtures.csv", "fallen_runs.csv", "claims.csv", "claims.md",
-        "finger_use.csv", "joint_rhythm.csv", "paper_figures.md"}
+        "finger_use.csv", "joint_rhythm.csv", "paper_figures.md", "claims_over_seeds.csv", "claims_over_seeds.md",
+        "claim_comparisons.csv", "table5.csv", "table5.md"}
     assert not (small / "dlr" / "figures").exists()
 
 

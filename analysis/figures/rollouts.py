@@ -16,9 +16,10 @@ import pandas as pd
 from cpg_lab.records import CONTACT_STATES, CONTROL_DT, FINGERS
 
 from .. import paper_values
-from ..measures import rollout_time, slot_label
-from ..loading import SLOTS, Runs, cpg_key
-from .common import (FINGER_COLOURS, cpg_label, cpgs_of, hand_label, pick_runs, plt)
+from ..measures import one_swing, rollout_time, slot_label  # noqa: F401 - one_swing: the figure's name too
+from ..loading import SLOTS, Runs
+from ..selection import out_vector_cell
+from .common import (FINGER_COLOURS, cpg_label, cpgs_of, hand_label, objects_of, pick_runs, plt)
 
 def _chosen_rollouts(runs: Runs, hand, obj, pick="median", trial=None):
     for _, info in pick_runs(runs, hand, obj, pick).iterrows():
@@ -220,28 +221,13 @@ def plot_joints(data: pd.DataFrame, hand):
 
 # --- out vector (Table 5) ---------------------------------------------------------------------
 
-def one_swing(out: np.ndarray, skip: int = 100) -> tuple[np.ndarray, int, int]:
-    """Samples of one period of ``out``, from a peak to (not including) the next, after ``skip``
-    transient steps. Returns (samples, start index, index of the minimum within the samples)."""
-    x = np.asarray(out, dtype=float)
-    start = min(skip, max(len(x) - 3, 0))
-    y = x[start:]
-    peaks = [i for i in range(1, len(y) - 1) if y[i] > y[i - 1] and y[i] >= y[i + 1]]
-    for a, b in zip(peaks, peaks[1:]):
-        if b - a >= 4:
-            seg = y[a:b]
-            return seg, start + a, int(np.argmin(seg))
-    seg = y[:18]
-    return seg, start, int(np.argmin(seg)) if len(seg) else 0
-
-
 def out_vector_data(runs: Runs, hand=None, cpg=None, slot="FE_I", skip=100,
                     pick="median") -> pd.DataFrame:
     """The paper's Table 5 and, beside it, one swing of ``out.<slot>`` of a rollout per sphere.
 
-    Defaults follow the paper: the DLR hand (else the first hand), spheres (else all objects),
-    CPG-H (else the first CPG). Long format: source ('paper'/'run'), object, size, sample,
-    phase ('approach' = falling to the minimum, 'away' = rising after it), value, run.
+    Defaults follow the paper (``selection.out_vector_cell``): the DLR hand, spheres, CPG-H. Long
+    format: source ('paper'/'run'), object, size, sample, phase ('approach' = falling to the minimum,
+    'away' = rising after it), value, run.
     """
     rows = []
     t5 = paper_values.table5()
@@ -251,19 +237,8 @@ def out_vector_data(runs: Runs, hand=None, cpg=None, slot="FE_I", skip=100,
             rows.append({"source": "paper", "object": col, "size": size, "shape": shape,
                          "sample": int(e["sample"]), "phase": e["phase"], "value": float(e[col]),
                          "run": None})
-    r = runs.runs[runs.runs["n_rollouts"] > 0]
+    hand, cpg, r = out_vector_cell(runs, hand, cpg)
     if len(r):
-        hands = list(r["hand"].unique())
-        if hand is None:
-            hand = next((h for h in hands if paper_values.paper_hand(h) == "dlr"), runs.hands[0])
-        r = r[r["hand"] == hand]
-        sph = r[r["shape"] == "sphere"]
-        r = sph if len(sph) else r
-        if cpg is None:
-            keys = {cpg_key(c): c for c in r["cpg"].unique()}
-            cpg = keys.get("H", cpgs_of(r)[0] if len(r) else None)
-        r = r[r["cpg"] == cpg]
-        from .common import objects_of
         for obj, size, shape in objects_of(r):
             chosen = pick_runs(runs, hand, obj, pick)
             chosen = chosen[chosen["cpg"] == cpg]
