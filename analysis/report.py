@@ -49,10 +49,10 @@ def paper_figure_index(runs: Runs, done: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _gif_run(runs: Runs):
-    """The run to animate: among runs with a rollout, finished ones first, CPG-H first, then the
-    highest final reward."""
-    r = runs.runs[runs.runs["n_rollouts"] > 0]
+def _gif_run(runs: Runs, hand):
+    """The hand's run to animate: among its runs with a rollout, finished ones first, CPG-H first, then
+    the highest final reward."""
+    r = runs.runs[(runs.runs["n_rollouts"] > 0) & (runs.runs["hand"] == hand)]
     if r.empty:
         return None
     r = r.assign(_f=r["finished"].astype(int), _h=(r["cpg"].map(cpg_key) == "H").astype(int))
@@ -166,16 +166,18 @@ def _out_vector(i: Inputs) -> Output:
     return [("out_vector", [csv, *save(fro.plot_out_vector(d), i.out_dir, "out_vector", i.formats)], d)]
 
 
-def _animation(i: Inputs) -> Output:
-    if not i.gif:
-        return []
-    run = _gif_run(i.runs)
-    if run is None:
-        if not i.quiet:
-            print("analysis: GIF skipped: no run has a rollout")
-        return []
-    p = animate_rollout(i.runs, run, i.out_dir / f"{slug('rollout', run)}.gif", quiet=i.quiet)
-    return [] if p is None else [("animation", [p], pd.DataFrame({"run": [run]}))]
+def _animation(i: Inputs) -> Output:   # one per hand (docs/analysis.md, "Watching a rollout")
+    out = []
+    for hand in i.runs.hands if i.gif else []:
+        run = _gif_run(i.runs, hand)
+        if run is None:
+            if not i.quiet:
+                print(f"analysis: animation skipped: no run of the {hand} hand has a rollout")
+            continue
+        p = animate_rollout(i.runs, run, i.out_dir / f"{slug('rollout', hand, run)}.gif", quiet=i.quiet)
+        if p is not None:
+            out.append((f"animation_{hand}", [p], pd.DataFrame({"run": [run]})))
+    return out
 
 
 def _paper_figures(i: Inputs) -> Output:

@@ -129,6 +129,19 @@ def pick_runs(runs: Runs, hand, obj, pick="median", need_rollout=True) -> pd.Dat
     return pd.DataFrame(chosen).reset_index(drop=True) if chosen else df.iloc[:0]
 
 
+def animated_run(runs: Runs, hand, obj, pick="median") -> str | None:
+    """The run whose rollout stands for a hand × object cell in an animation: of the CPG with the
+    highest mean final reward over its finished seeds there, the run ``pick`` chooses (pick_runs);
+    None without a rollout."""
+    chosen = pick_runs(runs, hand, obj, pick)
+    if not len(chosen):
+        return None
+    df = runs.runs[(runs.runs["hand"] == hand) & (runs.runs["object"] == obj) & runs.runs["finished"]]
+    means = df[df["cpg"].isin(chosen["cpg"])].groupby("cpg")["final_reward"].mean().dropna()
+    best = chosen[chosen["cpg"] == means.idxmax()] if len(means) else chosen
+    return str(best["run"].iloc[0])
+
+
 def moving_average(x: np.ndarray, window: int) -> np.ndarray:
     """Trailing moving average; the first window-1 points average what exists so far."""
     x = np.asarray(x, dtype=float)

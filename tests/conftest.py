@@ -1,6 +1,9 @@
-"""Shared fixtures: the real Hydra composition of conf/, and simulations built from it."""
+"""Shared fixtures: the real Hydra composition of conf/, simulations built from it, and a real smoke sweep."""
 from __future__ import annotations
 
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -29,3 +32,22 @@ def make_sim():
     yield make
     for sim in made:
         sim.close()
+
+
+@pytest.fixture(scope="session")
+def smoke(tmp_path_factory):
+    """The smoke sweep made by run.py (`+experiment=smoke -m seed=0,1`: iCub, small sphere and large
+    cube, CPG-S and CPG-H, 6 trials of 60 steps, trials 0 and 5 rolled out), plus an interrupted run: a
+    copy of a finished one (cube_large, CPG-H, as seed 2) without its result.json, as a kill leaves it."""
+    cwd = tmp_path_factory.mktemp("smoke")
+    res = subprocess.run([sys.executable, str(ROOT / "run.py"), "+experiment=smoke", "-m", "seed=0,1"],
+                         cwd=cwd, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    sweep = cwd / "outputs" / "multirun" / "smoke"
+    done = sweep / "cpg=H,object=cube_large,seed=1"
+    shutil.copytree(done, sweep / "cpg=H,object=cube_large,seed=2")
+    for f in (".hydra/config.yaml", "run_config/config.yaml", "run_config/identity.yaml"):
+        cfg = sweep / "cpg=H,object=cube_large,seed=2" / f
+        cfg.write_text(cfg.read_text().replace("seed: 1", "seed: 2"))
+    (sweep / "cpg=H,object=cube_large,seed=2" / "result.json").unlink()
+    return sweep

@@ -24,7 +24,7 @@ import synthetic_runs as syn  # noqa: E402
 
 import analysis  # noqa: E402
 from analysis import measures, paper_values, tables  # noqa: E402
-from analysis.animation import animate_rollout, rollout_frames  # noqa: E402
+from analysis.animation import AnimationOptions, animate_rollout, frame_steps  # noqa: E402
 from analysis.figures import gates, rewards, rollouts  # noqa: E402
 from analysis.figures.final_reward import plot_final_reward_heatmap  # noqa: E402
 from analysis.selection import moving_average  # noqa: E402
@@ -452,35 +452,31 @@ def test_cli_several_paths_into_out(small, tmp_path):
 
 # --- animation --------------------------------------------------------------------------------
 
-def test_gif_with_a_stand_in_renderer(small, tmp_path, monkeypatch):
-    """The GIF code against the render_pose interface (a stand-in Simulation)."""
-    calls = []
-
-    class FakeSim:
-        def __init__(self, cfg):
-            assert cfg.hand.name == "icub"
-
-        def render_pose(self, q_all, object_angle, width, height):
-            calls.append((dict(q_all), object_angle))
-            img = np.zeros((height, width, 3), np.uint8)
-            img[..., 0] = int(255 * min(abs(object_angle), 1))
-            img[0, :len(calls)] = 255            # every frame distinct (PIL merges equal ones)
-            return img
-
-        def close(self):
-            pass
-
-    mod = types.ModuleType("cpg_lab.sim.simulation")
-    mod.Simulation = FakeSim
-    monkeypatch.setitem(sys.modules, "cpg_lab.sim.simulation", mod)
-    r = analysis.load_runs(small / "single", quiet=True)
-    path = animate_rollout(r, r.runs["run"].iloc[0], tmp_path / "a.gif", stride=10, width=64, height=48)
+def test_gif_writer_keeps_frames_size_timing_and_palette_colours(tmp_path):
     from PIL import Image
+
+    from analysis.animation import frame_palette
+    from analysis.video import write_gif
+    palette = frame_palette()
+    white, black, blue, red = palette[39], palette[0], palette[40], palette[41]   # greys, then the fingers'
+    frames = []
+    for k in range(7):
+        f = np.zeros((48, 64, 3), np.uint8) + white
+        f[:, : 8 * (k + 1)] = (black, blue, red)[k % 3]   # every frame distinct (PIL merges equal ones)
+        frames.append(f)
+    path = write_gif(iter(frames), tmp_path / "a.gif", fps=50, palette=palette)
     with Image.open(path) as im:
-        assert im.n_frames == 30 and im.size == (64, 48)
-    assert set(calls[0][0]) == {"FE_I", "AA_I", "FE_T", "ROT_T"}
-    ro = r.rollout(r.runs["run"].iloc[0])
-    assert [c[1] for c in calls] == pytest.approx(ro["object_angle"].to_numpy()[::10].tolist())
+        assert im.n_frames == 7 and im.size == (64, 48) and im.info["duration"] == 20
+        for k in range(7):
+            im.seek(k)
+            np.testing.assert_array_equal(np.asarray(im.convert("RGB")), frames[k])   # no dithering
+
+
+def test_a_frame_is_at_least_640_by_480():
+    assert AnimationOptions(640, 480).problem() is None
+    assert "at least 640×480" in AnimationOptions(320, 240).problem()
+    assert AnimationOptions(stride=0).problem() and AnimationOptions(speed=0).problem()
+    assert list(frame_steps(10, 3)) == [0, 3, 6, 9] and len(frame_steps(300, 3)) == 100
 
 
 @pytest.mark.slow
@@ -489,24 +485,46 @@ def test_gif_skipped_with_one_line(small, tmp_path, monkeypatch, capsys):
     r = analysis.load_runs(small / "single", quiet=True)
     assert animate_rollout(r, r.runs["run"].iloc[0], tmp_path / "a.gif") is None
     out = capsys.readouterr().out.strip().splitlines()
-    assert len(out) == 1 and out[0].startswith("analysis: GIF skipped: cannot import")
+    assert len(out) == 1 and out[0].startswith("analysis: animation skipped: ModuleNotFoundError: import of cpg_lab.sim.simulation")
     assert not (tmp_path / "a.gif").exists()
     # and draw_all goes on without it
     done = analysis.draw_all(r, tmp_path / "f", gif=True, details=False, quiet=True)
-    assert "animation" not in done and "reward_curves_icub" in done
+    assert not any(name.startswith("animation") for name in done) and "reward_curves_icub" in done
 
 
 def test_gif_with_the_real_renderer(tmp_path):
     from omegaconf import OmegaConf
+    from PIL import Image
     from conftest import compose_config
     cfg = compose_config(["hand=icub", "object=sphere_small"])
     run = syn.write_run(tmp_path / "run", n_trials=20)
     OmegaConf.save(cfg, run / ".hydra" / "config.yaml", resolve=False)
     r = analysis.load_runs(run, quiet=True)
     rid = r.runs["run"].iloc[0]
-    assert len(rollout_frames(r.rollout(rid), 100)) == 3
-    path = animate_rollout(r, rid, tmp_path / "real.gif", stride=100, width=80, height=60)
-    assert path is not None and path.is_file()
+    path = animate_rollout(r, rid, tmp_path / "real.gif", options=AnimationOptions(640, 480, stride=100))
+    with Image.open(path) as im:
+        assert im.n_frames == len(frame_steps(len(r.rollout(rid)), 100)) == 3 and im.size == (640, 480)
+
+
+def test_one_animated_run_per_hand(small):
+    from analysis.report import _gif_run
+    r = analysis.load_runs(small, quiet=True)
+    for hand in ("dlr", "icub"):
+        run = _gif_run(r, hand)
+        assert r.runs.set_index("run").loc[run, "hand"] == hand
+    chosen = r.runs.set_index("run").loc[_gif_run(r, "dlr")]
+    dlr = r.runs[(r.runs["hand"] == "dlr") & (r.runs["cpg"] == "H") & r.runs["finished"]]
+    assert chosen["cpg"] == "H" and chosen["final_reward"] == dlr["final_reward"].max()
+
+
+def test_a_cells_animated_run_is_its_best_cpgs_representative_seed(small):
+    from analysis.selection import animated_run, pick_runs
+    r = analysis.load_runs(small / "dlr", quiet=True)
+    cell = r.runs[(r.runs["object"] == "sphere_large") & r.runs["finished"]]
+    best = cell.groupby("cpg")["final_reward"].mean().idxmax()
+    picked = pick_runs(r, "dlr", "sphere_large", "median")
+    assert animated_run(r, "dlr", "sphere_large") == picked.loc[picked["cpg"] == best, "run"].iloc[0]
+    assert animated_run(r, "dlr", "cube_small") is None                  # no such cell
 
 
 # --- the notebook -----------------------------------------------------------------------------

@@ -19,23 +19,6 @@ from conftest import ROOT
 pytestmark = pytest.mark.slow  # real runs of run.py / the physics: `pytest -m "not slow"` skips them
 
 
-@pytest.fixture(scope="module")
-def smoke(tmp_path_factory):
-    cwd = tmp_path_factory.mktemp("smoke")
-    res = subprocess.run([sys.executable, str(ROOT / "run.py"), "+experiment=smoke", "-m", "seed=0,1"],
-                         cwd=cwd, capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stderr[-3000:]
-    sweep = cwd / "outputs" / "multirun" / "smoke"
-    # An interrupted run: a copy of a finished one without its result.json (as a kill leaves it).
-    done = sweep / "cpg=H,object=cube_large,seed=1"
-    shutil.copytree(done, sweep / "cpg=H,object=cube_large,seed=2")
-    for f in (".hydra/config.yaml", "run_config/config.yaml", "run_config/identity.yaml"):
-        cfg = sweep / "cpg=H,object=cube_large,seed=2" / f
-        cfg.write_text(cfg.read_text().replace("seed: 1", "seed: 2"))
-    (sweep / "cpg=H,object=cube_large,seed=2" / "result.json").unlink()
-    return sweep
-
-
 def test_loads_every_run_and_flags_the_interrupted_one(smoke):
     runs = analysis.load_runs(smoke, quiet=True)
     assert len(runs.runs) == 9
@@ -92,11 +75,11 @@ def test_draws_every_figure_from_real_outputs(smoke, tmp_path):
     gates = done["gates_icub_sphere_small"]["data"]
     assert set(gates["seed"]) == {0, 1}
     gif = [f for v in done.values() for f in v["files"] if f.suffix == ".gif"]
-    assert len(gif) == 1
+    assert [f.name for f in gif] == ["rollout_icub_cpg-H-object-sphere_small-seed-0.gif"]   # one per hand
+    assert list(done["animation_icub"]["data"]["run"]) == ["cpg=H,object=sphere_small,seed=0"]
     with Image.open(gif[0]) as im:
-        assert im.n_frames >= 10 and im.size == (320, 240)
-        frames = [np.asarray(im.convert("RGB")) for _ in range(1) if not im.seek(0)]
-        assert frames[0].std() > 5  # a picture, not a blank frame
+        assert im.n_frames == 20 and im.size == (800, 600)      # 60 steps, every 3rd
+        assert np.asarray(im.convert("RGB")).std() > 5  # a picture, not a blank frame
 
 
 def test_cli_reports_the_interrupted_run(smoke, tmp_path):
@@ -119,6 +102,8 @@ def test_notebook_executes_on_real_outputs(smoke, tmp_path, monkeypatch):
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.get("output_type") == "error"]
     assert not errors
     assert (tmp_path / "final_reward.csv").is_file() and (tmp_path / "reward_curves_icub.png").is_file()
+    gifs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if "image/gif" in o.get("data", {})]
+    assert len(gifs) == 1 and (tmp_path / "rollout_icub_sphere_small.gif").is_file()   # the paper's cell run here
 
 
 def test_reference_copies_are_small_finished_and_read_like_runs(smoke, tmp_path):

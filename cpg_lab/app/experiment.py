@@ -69,6 +69,15 @@ def prepare_config(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
+def config_on_object(cfg: DictConfig, obj) -> DictConfig:
+    """The run's config with one of its curriculum's objects (`obj`, its node) in place of cfg.object:
+    what that object's simulation is built from."""
+    one = cfg.copy()
+    # resolved first: its values may name the run's object (the hinge, conf/experiment/across_objects.yaml)
+    one.object = OmegaConf.merge(one.object, OmegaConf.to_container(obj, resolve=True))
+    return one
+
+
 class Experiment:
     """The pieces of one run, composed: a simulation and an input code per object, the CPG network,
     the learner. A run trains on one object (cfg.object) unless `curriculum.objects` names several:
@@ -103,12 +112,7 @@ class Experiment:
         self.dt = float(cfg.controller.control_dt)
 
     def _with_object(self, obj) -> DictConfig:
-        if obj is self.cfg.object:
-            return self.cfg
-        one = self.cfg.copy()
-        # resolved first: its values may name the run's object (the hinge, conf/experiment/across_objects.yaml)
-        one.object = OmegaConf.merge(one.object, OmegaConf.to_container(obj, resolve=True))
-        return one
+        return self.cfg if obj is self.cfg.object else config_on_object(self.cfg, obj)
 
     def act(self, name: str, y: np.ndarray, sensing: str = "full"):
         out = self.network.trajectory(y, steps=self.steps, dt=self.dt)

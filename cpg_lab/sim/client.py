@@ -34,10 +34,11 @@ with c_output_silenced():
     from pybullet_utils.bullet_client import BulletClient
 
 
-def make_client(physics_dt: float, gravity, solver_iterations: int) -> BulletClient:
-    """A headless client stepping `physics_dt` per stepSimulation, deterministic contact ordering."""
+def make_client(physics_dt: float, gravity, solver_iterations: int, gui: bool = False) -> BulletClient:
+    """A client stepping `physics_dt` per stepSimulation, deterministic contact ordering: headless, or
+    with PyBullet's window where `gui` (it needs a display)."""
     with c_output_silenced():
-        client = BulletClient(connection_mode=pybullet.DIRECT)
+        client = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
     client.setGravity(*gravity)
     client.setPhysicsEngineParameter(fixedTimeStep=physics_dt, numSubSteps=0,
                                      numSolverIterations=solver_iterations, deterministicOverlappingPairs=1)

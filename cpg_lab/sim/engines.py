@@ -43,13 +43,14 @@ def check_physics(cfg) -> str:
     return engine
 
 
-def make_simulation(cfg):
-    """The Simulation of the configured engine (PyBullet's is imported without MuJoCo installed)."""
+def make_simulation(cfg, gui: bool = False):
+    """The Simulation of the configured engine (PyBullet's is imported without MuJoCo installed); `gui`
+    opens its PyBullet scene in PyBullet's window (both engines draw that scene: cpg_lab/sim/picture.py)."""
     if check_physics(cfg) == "mujoco":
         try:
             from cpg_lab.sim.mujoco_sim import MujocoSimulation
         except ImportError as err:
             raise ConfigError(f"physics=mujoco: MuJoCo is not installed ({err}): pip install -e \".[mujoco]\"") from None
-        return MujocoSimulation(cfg)
+        return MujocoSimulation(cfg, gui=gui)
     from cpg_lab.sim.simulation import Simulation
-    return Simulation(cfg)
+    return Simulation(cfg, gui=gui)

@@ -4,7 +4,8 @@ object, PD law and records as cpg_lab/sim/simulation.py, stepped by MuJoCo (docs
 What the two engines share is read from one place: the hand's DOFs, start pose, couplings, held joints,
 finger links and the object's placement come from cpg_lab.sim.hand.Hand and cpg_lab.sim.objects, loaded
 once into a PyBullet scene that is never stepped; that scene also checks the placement (one line, as on
-PyBullet) and draws `render_pose`, so both engines' pictures come from the same renderer.
+PyBullet), and it is the `scene` that pictures are drawn in (cpg_lab/sim/picture.py), so both engines'
+pictures come from the same renderer.
 
 Eq 13 becomes one position actuator per DOF, force = Kp (q_des − q) − Kd q̇ (the controller's gain
 reading, docs/physics.md), with g(q) as MuJoCo's gravity compensation of the hand's bodies; the
@@ -77,7 +78,7 @@ def joint_axis_inertia(model, data, joint: int, links: set[str]) -> float:
 class MujocoSimulation:
     """Built from the composed run config (hand, object, controller, task and physics nodes)."""
 
-    def __init__(self, cfg):
+    def __init__(self, cfg, gui: bool = False):
         ctrl, hand_cfg, phys = cfg.controller, cfg.hand, cfg.physics
         self.timestep_key = key = f"physics.timestep.{hand_cfg.name}"
         dt = phys.timestep.get(str(hand_cfg.name))
@@ -92,7 +93,7 @@ class MujocoSimulation:
                 raise ConfigError(f"physics.{key}={phys[key]!r}: use one of {', '.join(names)}")
         validate_object(cfg.object)
         self.cfg = cfg
-        self.scene = Simulation(pybullet_scene_config(cfg))  # validates hand, object and placement
+        self.scene = Simulation(pybullet_scene_config(cfg), gui)  # validates hand, object and placement; pictures
         self.hand, self.object = self.scene.hand, self.scene.object
         self.steps = int(cfg.task.steps)
         self.substeps = int(round(ctrl.control_dt / dt))
@@ -332,12 +333,6 @@ class MujocoSimulation:
     def reward(self, rec: TrialRecord) -> float:
         """As on PyBullet (the scene's: the same task node)."""
         return self.scene.reward(rec)
-
-    # -- pictures -----------------------------------------------------------------------------
-    def render_pose(self, q_all: dict[str, float], object_angle: float, width: int = 320,
-                    height: int = 240) -> np.ndarray:
-        """A recorded state drawn by the same CPU renderer as PyBullet's (the scene's)."""
-        return self.scene.render_pose(q_all, object_angle, width, height)
 
     def close(self) -> None:
         self.scene.close()

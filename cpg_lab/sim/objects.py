@@ -16,6 +16,11 @@ import numpy as np
 from cpg_lab.config.errors import ConfigError
 
 SHAPES = ("sphere", "cylinder", "cube")
+# How an object is drawn (HingedObject._visual): light, so that the fingers' contact colours stand out
+# against it (cpg_lab/sim/picture.py), and its bands dark and white.
+OBJECT_RGBA = (0.93, 0.84, 0.62, 1.0)
+ANGLE_ZERO_RGBA = (0.12, 0.12, 0.16, 1.0)
+QUARTER_TURN_RGBA = (1.0, 1.0, 1.0, 1.0)
 # Largest x = dt·c/I the explicit damper may take. Past 1 each step reverses the spin, past 2 it grows;
 # at ≤ 0.5 each step keeps at least half the speed and the decay rate −ln(1 − x)/dt is within 39% of c/I.
 MAX_DAMPING_STEP = 0.5
@@ -122,22 +127,28 @@ class HingedObject:
 
     @staticmethod
     def _visual(client, shape: dict, s: float, h: float) -> int:
-        """The shape in orange, with a dark stripe on its top so that a picture shows it turning."""
+        """The shape in sand, crossed by two thin bands through the hinge axis — dark in the plane of its
+        angle 0, white a quarter turn on — that stand just proud of its surface, so that a picture from
+        any side shows it turning. Visual only: the collision shape is `shape`."""
         kind = shape["shapeType"]
-        extent = {client.GEOM_BOX: s / 2, client.GEOM_CYLINDER: s}.get(kind, 0.55 * s)
-        top = {client.GEOM_BOX: s / 2, client.GEOM_CYLINDER: h / 2}.get(kind, 0.82 * s)
-        main = dict(shapeType=kind, rgbaColor=[0.9, 0.5, 0.1, 1.0])
-        main.update({"radius": s} if kind != client.GEOM_BOX else {"halfExtents": [s / 2] * 3})
-        if kind == client.GEOM_CYLINDER:
-            main["length"] = h
-        stripe = dict(shapeType=client.GEOM_BOX, halfExtents=[extent * 0.9, extent * 0.12, extent * 0.1],
-                      rgbaColor=[0.15, 0.15, 0.3, 1.0])
+        main = dict(shapeType=kind, radius=s if kind != client.GEOM_BOX else 0.0, length=h if kind == client.GEOM_CYLINDER else 0.0,
+                    halfExtents=[s / 2] * 3 if kind == client.GEOM_BOX else [0, 0, 0], orientation=[0, 0, 0, 1])
+        proud, thin = 1.03, 0.07  # the bands' reach past the surface and their half thickness, × the radius
+        if kind == client.GEOM_SPHERE:  # a disc on edge: its rim a great circle just outside the sphere
+            quarter = math.sqrt(0.5)
+            bands = [dict(shapeType=client.GEOM_CYLINDER, radius=proud * s, length=2 * thin * s, halfExtents=[0, 0, 0],
+                          orientation=q) for q in ([-quarter, 0, 0, quarter], [0, quarter, 0, quarter])]
+        else:
+            r = s if kind == client.GEOM_CYLINDER else s / 2
+            up = proud * (h / 2 if kind == client.GEOM_CYLINDER else r)
+            bands = [dict(shapeType=client.GEOM_BOX, radius=0.0, length=0.0, halfExtents=e, orientation=[0, 0, 0, 1])
+                     for e in ([proud * r, thin * r, up], [thin * r, proud * r, up])]
+        parts = [main, *bands]
         return client.createVisualShapeArray(
-            shapeTypes=[main["shapeType"], stripe["shapeType"]],
-            radii=[main.get("radius", 0.0), 0.0], lengths=[main.get("length", 0.0), 0.0],
-            halfExtents=[main.get("halfExtents", [0, 0, 0]), stripe["halfExtents"]],
-            rgbaColors=[main["rgbaColor"], stripe["rgbaColor"]],
-            visualFramePositions=[[0, 0, 0], [0, 0, top]])
+            shapeTypes=[p["shapeType"] for p in parts], radii=[p["radius"] for p in parts],
+            lengths=[p["length"] for p in parts], halfExtents=[p["halfExtents"] for p in parts],
+            rgbaColors=[OBJECT_RGBA, ANGLE_ZERO_RGBA, QUARTER_TURN_RGBA],
+            visualFramePositions=[[0, 0, 0]] * 3, visualFrameOrientations=[p["orientation"] for p in parts])
 
     def angle(self) -> float:
         """The hinge angle, unwrapped (PyBullet keeps counting past 2π)."""

@@ -73,9 +73,10 @@ def trial_input(q_des, steps: int, sensing: str) -> np.ndarray:
 
 
 class Simulation:
-    """Built from the composed run config (its hand, object, controller and task nodes)."""
+    """Built from the composed run config (its hand, object, controller and task nodes); `gui` opens
+    PyBullet's window on the scene (cpg_lab/sim/client.py)."""
 
-    def __init__(self, cfg):
+    def __init__(self, cfg, gui: bool = False):
         ctrl, hand_cfg = cfg.controller, cfg.hand
         if not ctrl.control_dt > 0 or hand_cfg.substeps < 1:
             raise ConfigError(f"controller.control_dt={ctrl.control_dt}, hand.substeps={hand_cfg.substeps}: "
@@ -89,7 +90,7 @@ class Simulation:
         self.physics_dt = ctrl.control_dt / self.substeps
         self.max_velocity = float(ctrl.max_joint_velocity)
         self.max_excursion = math.radians(ctrl.max_range_excursion_deg)
-        self.client = c = make_client(self.physics_dt, list(ctrl.gravity), int(ctrl.solver_iterations))
+        self.client = c = make_client(self.physics_dt, list(ctrl.gravity), int(ctrl.solver_iterations), gui)
         self.hand = hand = Hand(c, hand_cfg)
         body = hand.body
         for link in range(-1, c.getNumJoints(body)):
@@ -125,7 +126,6 @@ class Simulation:
         self._set_start_pose()
         self._check_clearance()
         self._start_state = c.saveState()
-        self._painted = False
 
     def _check_clearance(self) -> None:
         c = self.client
@@ -147,6 +147,25 @@ class Simulation:
     def reset(self) -> None:
         """Back to the start state exactly, contact caches included."""
         self.client.restoreState(self._start_state)
+
+    @property
+    def scene(self) -> "Simulation":
+        """The PyBullet scene that pictures of this simulation are drawn in: its own."""
+        return self
+
+    def pose(self, q: dict[str, float], object_angle: float) -> None:
+        """Places a recorded state without physics: each DOF slot at its angle (slots missing from `q`
+        at the start pose), coupled joints at ratio × their driver, held joints at their start angles,
+        the object at `object_angle` (rad from its start). The next trial resets first."""
+        c, hand = self.client, self.hand
+        self._set_start_pose()
+        angles = {j: hand.start[j] for j in hand.movable}
+        for dof, j in zip(hand.dofs, hand.dof_joints):
+            angles[j] = q.get(dof.slot, angles[j])
+            c.resetJointState(hand.body, j, angles[j])
+        for slave, master, ratio in hand.couplings:
+            c.resetJointState(hand.body, slave, angles[master] * ratio)
+        c.resetJointState(self.object.body, 0, object_angle)
 
     # -- one trial ----------------------------------------------------------------------------
     def run_trial(self, q_des: np.ndarray, record_joints: bool = False, sensing: str = "full") -> TrialRecord:
@@ -266,32 +285,12 @@ class Simulation:
     def reward(self, rec: TrialRecord) -> float:
         """Net rotation, |·| unless task.direction names a sense, in task.reward_unit, × task.reward_scale
         (Sect. 2; docs/cpg_and_learner.md, "The reward")."""
-        task = self.cfg.task
-        return reward_of_rotation(rec.rotation, int(task.direction), self.reward_divisor, float(task.reward_scale))
+        return self.reward_of(rec.rotation)
 
-    # -- pictures -----------------------------------------------------------------------------
-    def render_pose(self, q_all: dict[str, float], object_angle: float, width: int = 320,
-                    height: int = 240) -> np.ndarray:
-        """A recorded state (slot → angle, object angle) drawn with PyBullet's CPU renderer."""
-        c, hand = self.client, self.hand
-        self._set_start_pose()
-        angles = {j: hand.start[j] for j in hand.movable}
-        for dof, j in zip(hand.dofs, hand.dof_joints):
-            angles[j] = q_all.get(dof.slot, angles[j])
-            c.resetJointState(hand.body, j, angles[j])
-        for slave, master, ratio in hand.couplings:
-            c.resetJointState(hand.body, slave, angles[master] * ratio)
-        c.resetJointState(self.object.body, 0, object_angle)
-        if not self._painted:
-            for link in range(-1, c.getNumJoints(hand.body)):
-                c.changeVisualShape(hand.body, link, rgbaColor=[0.55, 0.6, 0.7, 1.0] if link >= 0 else [0.35, 0.38, 0.45, 1.0])
-            self._painted = True
-        target = self.object.position * 0.6  # between the palm's centre and the object
-        distance = 2.5 * float(np.linalg.norm(self.object.position)) + 0.08
-        view = c.computeViewMatrixFromYawPitchRoll(target.tolist(), distance, 160, -55, 0, 2)
-        proj = c.computeProjectionMatrixFOV(40, width / height, 0.01, 2.0)
-        img = c.getCameraImage(width, height, view, proj, renderer=c.ER_TINY_RENDERER)
-        return np.reshape(np.asarray(img[2], dtype=np.uint8), (height, width, 4))[:, :, :3]
+    def reward_of(self, rotation: float) -> float:
+        """The reward of a trial whose object turned by `rotation` (rad, signed)."""
+        task = self.cfg.task
+        return reward_of_rotation(rotation, int(task.direction), self.reward_divisor, float(task.reward_scale))
 
     def close(self) -> None:
         self.client.disconnect()

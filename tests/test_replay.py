@@ -1,0 +1,185 @@
+"""python -m analysis.replay: a logged rollout re-simulated from its recorded parameters and held against
+its record, and its animation (docs/analysis.md, "Watching a rollout"), on a real smoke run; the camera,
+the window's keys and the bad input on their own."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pybullet
+import pytest
+from PIL import Image
+
+import synthetic_runs as syn
+from conftest import ROOT
+from analysis.camera import FILL, View, camera_axes, frame_points
+from analysis.figures.timeline import PICTURE, TITLE
+from analysis.replay import ANGLE_TOLERANCE, FROM_PARAMETERS, replay
+from analysis.replay.viewer import Playback
+from cpg_lab import records
+
+RUN = "cpg=H,object=sphere_small,seed=0"  # of the smoke sweep: trials 0 and 5 rolled out, 60 steps
+
+
+def replay_cli(*args, env=None):
+    return subprocess.run([sys.executable, "-m", "analysis.replay", *map(str, args)], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=300)
+
+
+def fingers_drawn(frame: np.ndarray, height: int) -> dict[str, int]:
+    """Pixels of the picture (not the timeline below it) in each finger's contact colour
+    (cpg_lab/sim/picture.py: tab:blue, tab:red, as the renderer shades them)."""
+    rgb = frame[round(TITLE * height):round((TITLE + PICTURE) * height)].astype(int)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    return {"index": int(np.sum((b - r > 60) & (b - g > 20))), "thumb": int(np.sum((r - g > 80) & (r - b > 80)))}
+
+
+# --- on the real smoke run ----------------------------------------------------------------------
+
+@pytest.mark.slow
+def test_replay_gives_the_records_q_des_bit_for_bit_and_its_angle_within_the_tolerance(smoke):
+    for trial, expected in ((None, 5), (0, 0)):
+        rep = replay(smoke / RUN, trial)
+        assert rep.rollout.trial == expected and rep.source == FROM_PARAMETERS
+        q_des = records.dof_columns("q_des")
+        np.testing.assert_array_equal(rep.replayed[q_des].to_numpy(), rep.record[q_des].to_numpy())
+        assert rep.q_des_equal and rep.angle_error <= ANGLE_TOLERANCE and rep.matches
+        # the object turned by far more than the tolerance: a replay that left it still would fail
+        assert np.abs(rep.record[records.OBJECT_ANGLE]).max() > 10 * ANGLE_TOLERANCE
+        assert rep.verdict().endswith(": matches")
+
+
+@pytest.mark.slow
+def test_a_replay_that_differs_from_its_record_says_so(smoke, tmp_path):
+    """The recorded parameters nudged (one output y by 1e-3): the replay no longer reproduces q_des,
+    the command says so in one line on stderr, still draws the record, and exits 1."""
+    run = tmp_path / RUN
+    shutil.copytree(smoke / RUN, run)
+    side = run / "rollouts" / "trial_000005.json"
+    params = json.loads(side.read_text())
+    params["y"][0] += 1e-3
+    side.write_text(json.dumps(params))
+    assert not replay(run).q_des_equal
+    res = replay_cli(run, "--out", tmp_path / "a.gif")
+    assert res.returncode == 1, res.stderr
+    assert res.stderr.count("\n") == 1 and "q_des DIFFERS" in res.stderr and "does NOT match" in res.stderr
+    assert (tmp_path / "a.gif").is_file()
+
+
+@pytest.mark.slow
+def test_the_animation_has_the_frames_and_size_asked_and_a_touching_index_in_its_colour(smoke, tmp_path):
+    out = tmp_path / "replay.gif"
+    res = replay_cli(smoke / RUN, "--out", out, "--size", "640x480", "--stride", "2")
+    assert res.returncode == 0, res.stderr
+    assert "q_des bit for bit" in res.stdout and f"wrote {out} (30 frames, 640×480" in res.stdout
+    record = pd.read_parquet(smoke / RUN / "rollouts" / "trial_000005.parquet")
+    contact = record[records.CONTACT].to_numpy()[::2]             # the state of each frame's step
+    with Image.open(out) as im:
+        assert im.n_frames == 30 == len(contact) and im.size == (640, 480) and im.info["duration"] == 20
+        drawn = []
+        for k in range(im.n_frames):
+            im.seek(k)
+            drawn.append(fingers_drawn(np.asarray(im.convert("RGB")), 480))
+    index_on = [k for k in range(30) if contact[k] & 1]
+    nothing = [k for k in range(30) if contact[k] == 0]
+    assert index_on and nothing
+    for k in index_on:
+        assert drawn[k]["index"] > 300, (k, drawn[k])               # the index, in tab:blue
+    for k in nothing:
+        assert drawn[k] == {"index": 0, "thumb": 0}, (k, drawn[k])  # every finger grey
+    for k in range(30):
+        assert (drawn[k]["thumb"] > 300) == bool(contact[k] & 2), (k, drawn[k])
+
+
+@pytest.mark.slow
+def test_the_animation_as_mp4(smoke, tmp_path):
+    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
+    out = tmp_path / "replay.mp4"
+    res = replay_cli(smoke / RUN, "--out", out, "--stride", "4")
+    assert res.returncode == 0, res.stderr
+    frames = imageio_ffmpeg.read_frames(str(out))
+    meta = next(frames)
+    assert meta["size"] == (800, 600) and sum(1 for _ in frames) == 15
+
+
+@pytest.mark.slow
+def test_the_same_rollout_draws_the_same_bytes(smoke, tmp_path):
+    for name in ("a.gif", "b.gif"):
+        assert replay_cli(smoke / RUN, "--trial", 0, "--out", tmp_path / name, "--stride", 10).returncode == 0
+    assert (tmp_path / "a.gif").read_bytes() == (tmp_path / "b.gif").read_bytes()
+
+
+# --- bad input: one line on stderr, exit 2 ----------------------------------------------------------
+
+def one_line_exit_2(res, *fragments):
+    assert res.returncode == 2, (res.returncode, res.stderr)
+    assert res.stdout == "" and res.stderr.count("\n") == 1 and res.stderr.startswith("replay: "), res.stderr
+    for fragment in fragments:
+        assert fragment in res.stderr, res.stderr
+
+
+def test_a_run_folder_without_rollouts(tmp_path):
+    run = syn.write_run(tmp_path / "run", n_trials=10, rollout_trials=[])
+    assert (run / "rollouts").is_dir() and not any((run / "rollouts").iterdir())
+    one_line_exit_2(replay_cli(run), "no rollouts")
+
+
+def test_a_trial_that_was_not_rolled_out_lists_those_that_were(tmp_path):
+    run = syn.write_run(tmp_path / "run", n_trials=10)
+    rolled = [r.trial for r in records.read_run(run).rollouts]
+    assert rolled
+    one_line_exit_2(replay_cli(run, "--trial", 7777), "trial 7777 was not rolled out",
+                    "rolled-out trials: " + ", ".join(map(str, rolled)))
+
+
+def test_gui_without_a_display(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    one_line_exit_2(replay_cli(tmp_path, "--gui", env=env), "--gui needs a display")
+
+
+def test_other_bad_input(tmp_path):
+    one_line_exit_2(replay_cli(tmp_path / "nope"), "no such folder")
+    one_line_exit_2(replay_cli(tmp_path), "not a run folder")
+    one_line_exit_2(replay_cli(tmp_path, "--out", tmp_path / "a.png"), "written as .gif or .mp4")
+    one_line_exit_2(replay_cli(tmp_path, "--size", "320x240"), "at least 640×480")
+    one_line_exit_2(replay_cli(tmp_path, "--gui", "--out", tmp_path / "a.gif"), "not allowed with")
+
+
+# --- the camera and the window's keys --------------------------------------------------------------
+
+@pytest.mark.parametrize("yaw, pitch", [(200, -10), (90, -10), (0, -60), (315, 20)])
+def test_the_framing_keeps_every_point_in_the_picture(yaw, pitch):
+    view, aspect = View(yaw, pitch), 800 / 360
+    points = np.random.default_rng(0).normal(scale=0.03, size=(50, 3)) + [0.0, 0.07, 0.04]
+    cam = frame_points(view, points, aspect)
+    vm = np.array(pybullet.computeViewMatrixFromYawPitchRoll(list(cam.target), cam.distance, yaw, pitch, 0, 2))
+    pm = np.array(pybullet.computeProjectionMatrixFOV(view.fov, aspect, 0.01, 2.0))
+    clip = np.c_[points, np.ones(len(points))] @ vm.reshape(4, 4) @ pm.reshape(4, 4)
+    ndc = clip[:, :2] / clip[:, 3:]
+    assert np.all(np.abs(ndc) <= FILL + 1e-5)                      # PyBullet's matrices are float32
+    assert np.abs(ndc).max() == pytest.approx(FILL, abs=1e-5)      # as close as that allows
+    back, right, up = camera_axes(view)                            # PyBullet's axes
+    np.testing.assert_allclose(vm.reshape(4, 4)[:3, :3].T, np.c_[right, up, back].T, atol=1e-6)
+
+
+def test_playback_keys():
+    p = Playback(frames=4)
+    p.tick(), p.tick()
+    assert (p.position, p.paused) == (2, False)
+    p.press("pause"), p.tick()
+    assert (p.position, p.paused) == (2, True)
+    p.press("next"), p.press("next"), p.press("next")
+    assert p.position == 1                                         # past the end, the start again
+    p.press("back"), p.press("back")
+    assert p.position == 3 and p.paused
+    p.press("pause"), p.tick()
+    assert (p.position, p.paused) == (0, False)
+    p.press("restart")
+    assert p.position == 0 and not p.quit
+    p.press("quit")
+    assert p.quit
