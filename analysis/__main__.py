@@ -19,7 +19,7 @@ def main(argv=None) -> int:
     p.add_argument("--pick", default="median",
                    help="run shown in rollout figures per CPG: median, best or a seed (median)")
     p.add_argument("--formats", default="png,pdf", help="figure formats (png,pdf)")
-    p.add_argument("--no-gif", action="store_true", help="skip the rollout animation")
+    p.add_argument("--no-gif", action="store_true", help="skip the rollout animations (one per hand)")
     p.add_argument("--details", choices=("all", "paper", "none"), default="all",
                    help="per-object figures (contacts, fingertips, joints, gates): every object, "
                         "only the paper's figures' objects, or none (all)")

@@ -19,16 +19,20 @@ from typing import Iterator
 
 import numpy as np
 
-from cpg_lab.records import CONTACT, DOF_SLOTS, OBJECT_ANGLE, TIME, control_step, dof_column
+from cpg_lab.records import CONTACT, DOF_SLOTS, FINGERS, OBJECT_ANGLE, TIME, control_step, dof_column
 from cpg_lab.sim.objects import ANGLE_ZERO_RGBA, OBJECT_RGBA, QUARTER_TURN_RGBA
+from cpg_lab.sim.picture import BASE_RGBA, CONTACT_RGBA, FINGER_RGBA, Picture, touching
 
 from .camera import rollout_camera
+from .figures.common import FINGER_COLOURS
+from .figures.timeline import draw_layout
 from .loading import Runs
 from .selection import cpg_label, hand_label
 from .video import write_animation
 
 MIN_SIZE = (640, 480)
 READOUT_PX = 13  # the moment's line of text over the picture
+CURSOR = (30, 30, 30)
 
 
 @dataclass(frozen=True)
@@ -87,10 +91,6 @@ def frame_palette() -> np.ndarray:
     """The GIF's 256 colours: greys (the background, text, lines) and each colour the scene and the
     timeline draw in, in the shades the renderer gives them."""
     from matplotlib.colors import to_rgb
-
-    from cpg_lab.sim.picture import BASE_RGBA, CONTACT_RGBA, FINGER_RGBA
-
-    from .figures.common import FINGER_COLOURS
     scene = [FINGER_RGBA, BASE_RGBA, *CONTACT_RGBA.values(), OBJECT_RGBA, ANGLE_ZERO_RGBA, QUARTER_TURN_RGBA]
     greys = np.repeat(np.linspace(0, 255, 40)[:, None], 3, axis=1)
     timeline = np.array([to_rgb(c) for c in FINGER_COLOURS.values()]) * 255
@@ -106,18 +106,16 @@ def _font():
 
 
 def _compose(layout, picture: np.ndarray, x: int, y: int, text: str) -> np.ndarray:
+    """A frame: the still part, the picture in its place, the cursor at x (a dot at y on the angle), the text."""
     from PIL import Image, ImageDraw
     frame = layout.background.copy()
     left, top, right, bottom = layout.picture
     frame[top:bottom, left:right] = picture
-    frame[layout.cursor_top:layout.cursor_bottom, max(x - 1, 0):x + 1] = 30
-    yy, xx = np.ogrid[-4:5, -4:5]
-    disc = (yy ** 2 + xx ** 2) <= 16
-    ys, xs = np.nonzero(disc)
-    inside = (0 <= y + ys - 4) & (y + ys - 4 < frame.shape[0]) & (0 <= x + xs - 4) & (x + xs - 4 < frame.shape[1])
-    frame[y + ys[inside] - 4, x + xs[inside] - 4] = 30
     im = Image.fromarray(frame)
-    ImageDraw.Draw(im).text((left + 10, top + 6), text, fill=(20, 20, 20), font=_font())
+    draw = ImageDraw.Draw(im)
+    draw.line([(x, layout.cursor_top), (x, layout.cursor_bottom)], fill=CURSOR, width=2)
+    draw.ellipse([x - 4, y - 4, x + 4, y + 4], fill=CURSOR)
+    draw.text((left + 10, top + 6), text, fill=CURSOR, font=_font())
     return np.asarray(im)
 
 
@@ -142,17 +140,13 @@ class RolloutStates:
         picture.show({s: float(v[k]) for s, v in self.q.items()}, float(self.angle[k]), int(self.contact[k]))
 
     def readout(self, k: int) -> str:
-        from cpg_lab.sim.picture import touching
-        fingers = [f for f in ("index", "thumb") if f in touching(self.contact[k])]
+        fingers = [f for f in FINGERS if f in touching(self.contact[k])]
         return (f"t = {self.t[k]:.2f} s    object angle {self.angle[k]:+.3f} rad    "
                 f"touching: {' and '.join(fingers) or 'nothing'}")
 
 
 def animation_frames(sim, cfg, rollout, run_name: str, trial: int, options: AnimationOptions) -> Iterator[np.ndarray]:
     """The frames of a rollout's animation (`rollout`: its record, one row a step), drawn in `sim`'s scene."""
-    from cpg_lab.sim.picture import Picture
-
-    from .figures.timeline import draw_layout
     picture, scene, dt = Picture(sim), sim.scene, control_step(cfg)
     states = RolloutStates.of(rollout, dt)
     title, subtitle = caption(cfg, run_name, trial, scene.reward_of(float(states.angle[-1])))

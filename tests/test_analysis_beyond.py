@@ -393,3 +393,8 @@ def test_real_curriculum_run_against_a_real_per_object_run(tmp_path):
     d = ao.eval_curve_data(runs, "icub")
     assert sorted(d["trial"].unique()) == [0, 5, 11] and d["series"].nunique() == 10
     json.dumps(t.to_dict("records"), default=str)   # plain values
+    # its held-out object's rollout replays in that object's simulation (python -m analysis.replay)
+    from analysis.replay import replay
+    rep = replay(tmp_path / "runs" / "across", object_name="cube_medium")
+    assert rep.config.object.name == "cube_medium" and rep.rollout.trial == 11
+    assert rep.q_des_equal and rep.matches

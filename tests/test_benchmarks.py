@@ -21,6 +21,7 @@ CASES = {
     "bench_analysis": (["--trials", "40"], "load+draw"),
     "bench_checkpoint": (["--trials", "30", "--repeat", "1"], "read npz"),
     "grid_cost": ([str(ROOT / "analysis" / "reference" / "friction")], "core-h"),
+    "bench_replay": (["--strides", "30", "--formats", "gif", "--repeat", "1"], "render gif 300 steps"),
 }
 
 

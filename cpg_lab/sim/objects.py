@@ -130,20 +130,20 @@ class HingedObject:
         """The shape in sand, crossed by two thin bands through the hinge axis — dark in the plane of its
         angle 0, white a quarter turn on — that stand just proud of its surface, so that a picture from
         any side shows it turning. Visual only: the collision shape is `shape`."""
+        def part(kind, radius=0.0, length=0.0, half=(0.0, 0.0, 0.0), turn=(0.0, 0.0, 0.0, 1.0)):
+            return dict(shapeType=kind, radius=radius, length=length, halfExtents=list(half), orientation=list(turn))
+
         kind = shape["shapeType"]
-        main = dict(shapeType=kind, radius=s if kind != client.GEOM_BOX else 0.0, length=h if kind == client.GEOM_CYLINDER else 0.0,
-                    halfExtents=[s / 2] * 3 if kind == client.GEOM_BOX else [0, 0, 0], orientation=[0, 0, 0, 1])
         proud, thin = 1.03, 0.07  # the bands' reach past the surface and their half thickness, × the radius
-        if kind == client.GEOM_SPHERE:  # a disc on edge: its rim a great circle just outside the sphere
-            quarter = math.sqrt(0.5)
-            bands = [dict(shapeType=client.GEOM_CYLINDER, radius=proud * s, length=2 * thin * s, halfExtents=[0, 0, 0],
-                          orientation=q) for q in ([-quarter, 0, 0, quarter], [0, quarter, 0, quarter])]
-        else:
-            r = s if kind == client.GEOM_CYLINDER else s / 2
-            up = proud * (h / 2 if kind == client.GEOM_CYLINDER else r)
-            bands = [dict(shapeType=client.GEOM_BOX, radius=0.0, length=0.0, halfExtents=e, orientation=[0, 0, 0, 1])
-                     for e in ([proud * r, thin * r, up], [thin * r, proud * r, up])]
-        parts = [main, *bands]
+        if kind == client.GEOM_SPHERE:  # discs on edge: each rim a great circle just outside the sphere
+            q = math.sqrt(0.5)
+            parts = [part(kind, radius=s)] + [part(client.GEOM_CYLINDER, radius=proud * s, length=2 * thin * s, turn=t)
+                                              for t in ((-q, 0, 0, q), (0, q, 0, q))]
+        else:  # plates through the axis, as tall as the object
+            r, up = (s, h / 2) if kind == client.GEOM_CYLINDER else (s / 2, s / 2)
+            main = part(kind, radius=s, length=h) if kind == client.GEOM_CYLINDER else part(kind, half=[s / 2] * 3)
+            parts = [main] + [part(client.GEOM_BOX, half=(a * r, b * r, proud * up))
+                              for a, b in ((proud, thin), (thin, proud))]
         return client.createVisualShapeArray(
             shapeTypes=[p["shapeType"] for p in parts], radii=[p["radius"] for p in parts],
             lengths=[p["length"] for p in parts], halfExtents=[p["halfExtents"] for p in parts],
