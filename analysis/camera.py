@@ -83,9 +83,10 @@ def rollout_tips(frame, centre) -> np.ndarray:
 
 
 def rollout_camera(cfg, centre, rollout, aspect: float, yaw: float | None = None, pitch: float | None = None,
-                   distance: float | None = None) -> Camera:
-    """The camera of the run's hand (with `yaw`, `pitch`, `distance` where given) framing the object
-    at `centre` and every fingertip position of `rollout`."""
+                   distance: float | None = None, fov: float | None = None) -> Camera:
+    """The camera of the run's hand (with `yaw`, `pitch`, `distance`, `fov` where given) framing the
+    object at `centre` and every fingertip position of `rollout`."""
     radius, half_height = object_extent(cfg.object)
     points = np.concatenate([object_corners(centre, radius, half_height), rollout_tips(rollout, centre)])
-    return frame_points(hand_view(cfg.hand.name, yaw, pitch), points, aspect, distance)
+    view = hand_view(cfg.hand.name, yaw, pitch)
+    return frame_points(view if fov is None else replace(view, fov=float(fov)), points, aspect, distance)

@@ -114,6 +114,34 @@ def test_the_same_rollout_draws_the_same_bytes(smoke, tmp_path):
     assert (tmp_path / "a.gif").read_bytes() == (tmp_path / "b.gif").read_bytes()
 
 
+DRIVER = """
+import sys
+from analysis.replay import __main__ as cli, viewer
+keys = iter([["pause"], ["next"], ["next"], ["back"], ["pause"], [], [], ["quit"]])
+shown = []
+viewer.pressed_keys = lambda client: next(keys)
+real_show = viewer.RolloutStates.show
+viewer.RolloutStates.show = lambda self, picture, k: (shown.append(int(k)), real_show(self, picture, k))[1]
+code = cli.main([sys.argv[1], "--gui", "--speed", "4"])
+print("SHOWN", shown)
+sys.exit(code)
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="needs xvfb-run for a virtual display")
+def test_the_window_plays_and_obeys_its_keys_on_a_virtual_display(smoke, tmp_path):
+    driver = tmp_path / "driver.py"
+    driver.write_text(DRIVER)
+    res = subprocess.run(["xvfb-run", "-a", sys.executable, str(driver), str(smoke / RUN)], cwd=ROOT,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)}, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr[-2000:]
+    shown = json.loads(res.stdout.split("SHOWN", 1)[1].strip().splitlines()[0])
+    # frames of 3 steps: paused at the first, stepped on twice and back once, resumed there, then the
+    # clock moves it on until q
+    assert shown == [0, 3, 6, 3, 3, 6, 9], shown
+
+
 # --- bad input: one line on stderr, exit 2 ----------------------------------------------------------
 
 def one_line_exit_2(res, *fragments):
