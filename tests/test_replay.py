@@ -26,8 +26,8 @@ from cpg_lab import records
 RUN = "cpg=H,object=sphere_small,seed=0"  # of the smoke sweep: trials 0 and 5 rolled out, 60 steps
 
 
-def replay_cli(*args, env=None):
-    return subprocess.run([sys.executable, "-m", "analysis.replay", *map(str, args)], cwd=ROOT, env=env,
+def replay_cli(*args):
+    return subprocess.run([sys.executable, "-m", "analysis.replay", *map(str, args)], cwd=ROOT,
                           capture_output=True, text=True, timeout=300)
 
 
@@ -144,6 +144,17 @@ def test_the_window_plays_and_obeys_its_keys_on_a_virtual_display(smoke, tmp_pat
 
 # --- bad input: one line on stderr, exit 2 ----------------------------------------------------------
 
+def replay_main(capsys, *args):
+    """The command in this process (fast): its exit code and output, as replay_cli gives them."""
+    from analysis.replay.__main__ import main
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as stop:
+        code = stop.code
+    out = capsys.readouterr()
+    return subprocess.CompletedProcess(args, code, out.out, out.err)
+
+
 def one_line_exit_2(res, *fragments):
     assert res.returncode == 2, (res.returncode, res.stderr)
     assert res.stdout == "" and res.stderr.count("\n") == 1 and res.stderr.startswith("replay: "), res.stderr
@@ -154,28 +165,28 @@ def one_line_exit_2(res, *fragments):
 def test_a_run_folder_without_rollouts(tmp_path):
     run = syn.write_run(tmp_path / "run", n_trials=10, rollout_trials=[])
     assert (run / "rollouts").is_dir() and not any((run / "rollouts").iterdir())
-    one_line_exit_2(replay_cli(run), "no rollouts")
+    one_line_exit_2(replay_cli(run), "no rollouts")               # the real command line, once
 
 
-def test_a_trial_that_was_not_rolled_out_lists_those_that_were(tmp_path):
+def test_a_trial_that_was_not_rolled_out_lists_those_that_were(tmp_path, capsys):
     run = syn.write_run(tmp_path / "run", n_trials=10)
     rolled = [r.trial for r in records.read_run(run).rollouts]
     assert rolled
-    one_line_exit_2(replay_cli(run, "--trial", 7777), "trial 7777 was not rolled out",
+    one_line_exit_2(replay_main(capsys, run, "--trial", 7777), "trial 7777 was not rolled out",
                     "rolled-out trials: " + ", ".join(map(str, rolled)))
 
 
-def test_gui_without_a_display(tmp_path):
-    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
-    one_line_exit_2(replay_cli(tmp_path, "--gui", env=env), "--gui needs a display")
+def test_gui_without_a_display(tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    one_line_exit_2(replay_main(capsys, tmp_path, "--gui"), "--gui needs a display")
 
 
-def test_other_bad_input(tmp_path):
-    one_line_exit_2(replay_cli(tmp_path / "nope"), "no such folder")
-    one_line_exit_2(replay_cli(tmp_path), "not a run folder")
-    one_line_exit_2(replay_cli(tmp_path, "--out", tmp_path / "a.png"), "written as .gif or .mp4")
-    one_line_exit_2(replay_cli(tmp_path, "--size", "320x240"), "at least 640×480")
-    one_line_exit_2(replay_cli(tmp_path, "--gui", "--out", tmp_path / "a.gif"), "not allowed with")
+def test_other_bad_input(tmp_path, capsys):
+    one_line_exit_2(replay_main(capsys, tmp_path / "nope"), "no such folder")
+    one_line_exit_2(replay_main(capsys, tmp_path), "not a run folder")
+    one_line_exit_2(replay_main(capsys, tmp_path, "--out", tmp_path / "a.png"), "written as .gif or .mp4")
+    one_line_exit_2(replay_main(capsys, tmp_path, "--size", "320x240"), "at least 640×480")
+    one_line_exit_2(replay_main(capsys, tmp_path, "--gui", "--out", tmp_path / "a.gif"), "not allowed with")
 
 
 # --- the camera and the window's keys --------------------------------------------------------------
