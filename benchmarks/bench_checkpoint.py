@@ -5,9 +5,11 @@
 The rows have the columns of a real run (the default run: iCub, small sphere, CPG-H), with numbers
 drawn at random (the time depends on their count, not their values); the learner states are real,
 after `trials` asks and tells on a reward without physics. "write" is what the run loop does every
-`checkpoint_every` trials: trials.parquet, then the checkpoint, to disk (the new checkpoint holds the
-parquet bytes just made for trials.parquet); "read" is the checkpoint from disk to a loaded learner
-(CMA-ES: the old format unpickles its optimisers, the new one replays their history from the seed).
+`checkpoint_every` trials: trials.parquet, then the checkpoint, to disk (the pickle's run loop made
+its frame from every trial's dict; today's folds the last `checkpoint_every` dicts into the frame of
+the trials before them, and the checkpoint holds the parquet bytes just made for trials.parquet);
+"read" is the checkpoint from disk to what the run loop resumes from, the trials and a loaded learner
+(CMA-ES: the old format unpickles its optimisers, the new one writes their attributes onto fresh ones).
 """
 from __future__ import annotations
 
@@ -23,10 +25,11 @@ import numpy as np
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
-from conftest import compose_config  # noqa: E402
+sys.path.insert(0, str(ROOT))
 from cpg_lab.app.experiment import Experiment, identity  # noqa: E402
 from cpg_lab.app.outputs import RunFolder, atomic_write_bytes, parquet_bytes  # noqa: E402
+from cpg_lab.app.trials import Trials  # noqa: E402
+from cpg_lab.config.compose import compose_config  # noqa: E402
 
 
 def realistic_rows(cfg, n: int, rng: np.random.Generator) -> list[dict]:
@@ -80,6 +83,8 @@ def best_of(repeat: int, fn) -> float:
 
 def bench(learner_name: str, n: int, repeat: int, rows: list[dict], folder: Path) -> tuple[float, float, float, float, int, int]:
     cfg = compose_config([f"learner={learner_name}", f"trials={n}"])
+    since = int(cfg.checkpoint_every)
+    before = pd.DataFrame(rows[:-since])  # the frame the previous checkpoint folded
     exp, learner = trained(cfg, n)
     me = identity(cfg)
     evals = {t: {"sphere_small": 0.5} for t in range(0, n, 250)}
@@ -97,7 +102,10 @@ def bench(learner_name: str, n: int, repeat: int, rows: list[dict], folder: Path
         atomic_write_bytes(old_path, pickle.dumps(old_state(), protocol=pickle.HIGHEST_PROTOCOL))
 
     def new_write():
-        data = run.write_trials(rows)
+        trials = Trials(before)
+        for row in rows[-since:]:
+            trials.append(row)
+        data = run.write_trials(trials.frame())
         run.save_checkpoint({"next_trial": n, "experiment": {"learner": learner.state_dict(), "rng": rng_state},
                              "evals": [[t, r] for t, r in evals.items()], "config": me, "wall_time_s": 1.0}, data)
 

@@ -86,7 +86,7 @@ def convert(old: dict) -> tuple[dict, bytes]:
     state = {"next_trial": int(old["next_trial"]), "experiment": {"learner": learner_state, "rng": experiment["rng"]},
              "evals": [[int(t), r] for t, r in old.get("evals", {}).items()], "config": old["config"],
              "wall_time_s": float(old.get("wall_time_s", 0.0))}
-    to_plain(state, {})  # plain data all through (raises TypeError otherwise)
+    to_plain(state)  # plain data all through (raises TypeError otherwise)
     return state, parquet_bytes(pd.DataFrame(old["rows"]))
 
 

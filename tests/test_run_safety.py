@@ -125,7 +125,7 @@ def test_a_learner_state_is_plain_data_and_resumes_bit_for_bit(name, stop_at, mi
     first = build_learner(cfg, 12, len(X), 400, 3)
     got = play_from(first, 0, stop_at)
     pending = first.ask(X) if mid_trial else None
-    to_plain(first.state_dict(), {})                                   # plain data all through
+    to_plain(first.state_dict())                                       # plain data all through
     blob = checkpoint_bytes({"learner": first.state_dict()}, pd.DataFrame({"trial": [0]}).to_parquet())
     state, _ = read_checkpoint_bytes(blob)
     resumed = build_learner(cfg, 12, len(X), 400, 999)
@@ -141,17 +141,6 @@ def test_a_learner_state_is_plain_data_and_resumes_bit_for_bit(name, stop_at, mi
     got.extend(play_from(resumed, t, 300))
     assert len(got) == len(expected)
     assert all(np.array_equal(a, b) for a, b in zip(got, expected))
-
-
-def test_a_cma_es_checkpoint_that_replays_differently_is_refused():
-    cfg = compose_config(["learner=cma_es"]).learner
-    learner = build_learner(cfg, 12, len(X), 400, 3)
-    play_from(learner, 0, 30)
-    state = learner.state_dict()
-    told = state["optimisers"][0]["told"]
-    told[0] = told[0][::-1]    # another ranking of the first population (CMA-ES reads ranks only)
-    with pytest.raises(ValueError, match="did not reproduce its saved state"):
-        build_learner(cfg, 12, len(X), 400, 3).load_state_dict(state)
 
 
 def test_an_old_pickle_is_refused_unread(interrupted):
@@ -211,7 +200,7 @@ def test_the_converter_turns_an_old_checkpoint_into_one_that_resumes_exactly(tmp
     assert proc.wait(timeout=300) == 128 + signal.SIGTERM
     folder = folder_of(tmp_path)
     state, rows = RunFolder(folder).load_checkpoint()
-    old = {"next_trial": state["next_trial"], "experiment": state["experiment"], "rows": rows,
+    old = {"next_trial": state["next_trial"], "experiment": state["experiment"], "rows": rows.to_dict("records"),
            "evals": {int(t): r for t, r in state["evals"]}, "config": state["config"],
            "wall_time_s": state["wall_time_s"]}
     (folder / CHECKPOINT).unlink()
@@ -220,7 +209,7 @@ def test_the_converter_turns_an_old_checkpoint_into_one_that_resumes_exactly(tmp
     assert conv.returncode == 0, conv.stderr
     assert f"resumes at trial {state['next_trial']}" in conv.stdout
     converted, converted_rows = RunFolder(folder).load_checkpoint()
-    pd.testing.assert_frame_equal(pd.DataFrame(converted_rows), pd.DataFrame(rows), check_exact=True)
+    pd.testing.assert_frame_equal(converted_rows, rows, check_exact=True)
     again = subprocess.run([sys.executable, str(CONVERTER), str(folder)], capture_output=True, text=True, timeout=300)
     assert again.returncode == 2 and "exists already" in again.stderr      # never over a new one
     res = run(LONG, tmp_path)
@@ -254,7 +243,7 @@ def test_the_converter_turns_pickled_cma_es_optimisers_into_their_history(stop_a
     old["optimisers"] = pickle.dumps({"codes": first._codes, "optimisers": first._optimisers, "last": first._last,
                                       "pending": first._pending, "pending_sigma": first._pending_sigma})
     state = convert.convert_cma(old, rows, first.seed)
-    to_plain(state, {})
+    to_plain(state)
     resumed = build_learner(cfg, 12, len(X), 400, 999)
     resumed.load_state_dict(state)
     got.extend(proposals(resumed, 300 - stop_at))

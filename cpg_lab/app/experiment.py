@@ -16,6 +16,7 @@ from cpg_lab import records
 from cpg_lab.app.lock import RunLock
 from cpg_lab.app.outputs import RunFolder, atomic_write_bytes
 from cpg_lab.app.stops import RunStopped, StopSignals, signal_name
+from cpg_lab.app.trials import Trials
 from cpg_lab.config.errors import ConfigError, PhysicsDiverged
 from cpg_lab.config.schema import check_keys, typed_learner
 from cpg_lab.cpg.network import CPGNetwork
@@ -235,12 +236,12 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
     run_dir = folder.path
     trials = int(cfg.trials)
     rollout_at = {t % trials for t in cfg.rollout_trials}
-    rows: list[dict] = []
+    done_trials = Trials()
     start = 0
     evals: dict[int, float] = {}
     state = None
     if checkpoint is not None:
-        state, rows = checkpoint
+        state, done_trials = checkpoint[0], Trials(checkpoint[1])
         try:
             exp.load_state_dict(state["experiment"])
         except (KeyError, TypeError, ValueError) as err:
@@ -255,7 +256,7 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
 
     def checkpoint_at(done: int) -> None:
         """trials.parquet, then checkpoint.npz holding the same rows (each written atomically)."""
-        rows_parquet = folder.write_trials(rows)
+        rows_parquet = folder.write_trials(done_trials.frame())
         folder.save_checkpoint({"next_trial": done, "experiment": exp.state_dict(),
                                 "evals": _evals_to_plain(evals), "config": me,
                                 "wall_time_s": wall_before + time.perf_counter() - t0}, rows_parquet)
@@ -263,15 +264,16 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
     with StopSignals() as stop:
         for trial in range(start, trials):
             try:
-                rows.append(exp.trial(trial))
+                row = exp.trial(trial)
                 if trial in rollout_at or trial == trials - 1 or (cfg.eval_every and (trial + 1) % cfg.eval_every == 0):
-                    evals[trial] = exp.evaluate(trial, rows[-1], folder if trial in rollout_at else None)
+                    evals[trial] = exp.evaluate(trial, row, folder if trial in rollout_at else None)
             except PhysicsDiverged as err:   # which trial: the last checkpoint is before it (resuming repeats it)
                 stopped = PhysicsDiverged(f"trial {trial}: {err}")
                 folder.write_failure(str(stopped))
                 raise stopped from err
+            done_trials.append(row)
             done = trial + 1
-            recent = float(np.mean([r["reward"] for r in rows[-50:]]))
+            recent = float(np.mean(done_trials.recent_rewards(50)))
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix(reward=f"{recent:.2f}")
@@ -296,8 +298,8 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
     n_final = records.final_trials(trials, cfg.final_fraction)
     result = {
         "schema_version": records.SCHEMA_VERSION,
-        "final_reward": records.final_reward([r["reward"] for r in rows], cfg.final_fraction),
-        "final_reward_eval": rows[-1]["reward_eval"],
+        "final_reward": records.final_reward(done_trials.frame()[records.REWARD].to_numpy(), cfg.final_fraction),
+        "final_reward_eval": done_trials.last(records.REWARD_EVAL),
         "final_reward_eval_by_object": evals[trials - 1],
         "trained_on": exp.train, "held_out": cfg.curriculum.held_out,
         "final_trials": n_final,

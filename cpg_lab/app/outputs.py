@@ -3,10 +3,13 @@
 The checkpoint is data, never code (docs/app.md, "Checkpoints"): one `.npz` archive, read with
 numpy's `allow_pickle=False`, holding
 - `meta`: UTF-8 JSON `{"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "state": ...}`,
-  where the state tree's arrays and numpy scalars stand as `{"__ndarray__": name}` and
-  `{"__scalar__": name}` for the archive member `name`;
-- `rows`: the trials so far, the very bytes of `trials.parquet` at that trial;
-- `array.N`: the arrays of the state tree.
+  where the state tree's arrays stand as `{"__ndarray__": [member, offset, shape, order]}` and its
+  numpy scalars as `{"__scalar__": [member, offset]}`;
+- `packed.N`: the state tree's arrays and scalars, end to end, one flat array per dtype (an archive
+  member costs more to read than its bytes: a learner's state has dozens of small arrays); an array
+  is `member[offset : offset + size]` in its shape, in C or Fortran order as it was laid out;
+- `rows`: the trials so far, the very bytes of `trials.parquet` at that trial (read back as one frame).
+Version 1 kept each array in a member of its own (`array.N`, referenced by name); it is read as well.
 """
 from __future__ import annotations
 
@@ -30,7 +33,7 @@ CHECKPOINT = "checkpoint.npz"
 LEGACY_CHECKPOINT = "checkpoint.pkl"  # the pickle of older versions: refused (it would run code), converted on request
 CONVERTER = "scripts/convert_checkpoint.py"
 CHECKPOINT_FORMAT = "cpg_lab checkpoint"
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2
 TRIALS = "trials.parquet"
 ROLLOUTS = "rollouts"
 FAILED = "failed.txt"  # the one-line error of a run that stopped (physics diverged); gone once it finishes
@@ -78,12 +81,37 @@ def write_run_file(path: Path, data: bytes) -> None:
 
 
 # ---------------------------------------------------------------- the checkpoint as data
-def to_plain(value: Any, arrays: dict[str, np.ndarray]) -> Any:
+class PackedArrays:
+    """The arrays of a state tree, packed one flat array per dtype (the module doc's `packed.N`)."""
+
+    def __init__(self) -> None:
+        self.parts: dict[str, list[np.ndarray]] = {}   # member → its arrays, flattened, in order
+        self.sizes: dict[str, int] = {}
+        self.members: dict[str, str] = {}              # dtype.str → member
+
+    def add(self, value: np.ndarray | np.generic) -> dict:
+        """The reference that stands for `value` in the JSON."""
+        a = np.asarray(value)
+        member = self.members.setdefault(a.dtype.str, f"packed.{len(self.members)}")
+        offset = self.sizes.get(member, 0)
+        order = "F" if a.flags.f_contiguous and not a.flags.c_contiguous else "C"
+        self.parts.setdefault(member, []).append(a.ravel(order=order))
+        self.sizes[member] = offset + a.size
+        if isinstance(value, np.generic):
+            return {"__scalar__": [member, offset]}
+        return {"__ndarray__": [member, offset, list(a.shape), order]}
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {member: np.concatenate(parts) for member, parts in self.parts.items()}
+
+
+def to_plain(value: Any, arrays: PackedArrays | None = None) -> Any:
     """A state tree as JSON-able data; its arrays (and numpy scalars, kept exact) go into `arrays`.
 
     Accepts dicts with string keys, lists, tuples (read back as lists), str, int, float, bool, None,
     numpy arrays of a non-object dtype and numpy scalars; anything else (an object, bytes, a function)
     raises TypeError: a learner's state_dict() must be plain data (docs/architecture.md)."""
+    arrays = PackedArrays() if arrays is None else arrays
     if isinstance(value, dict):
         out = {}
         for k, v in value.items():
@@ -93,52 +121,57 @@ def to_plain(value: Any, arrays: dict[str, np.ndarray]) -> Any:
         return out
     if isinstance(value, (list, tuple)):
         return [to_plain(v, arrays) for v in value]
-    if value is None or isinstance(value, (bool, int, float, str)):
-        return value
-    if isinstance(value, (np.ndarray, np.generic)):
+    if isinstance(value, (np.ndarray, np.generic)):  # before float: np.float64 is one, and stays np.float64
         if value.dtype.hasobject or value.dtype.kind == "V":
             raise TypeError(f"checkpoint state: an array of dtype {value.dtype} is not plain data")
-        name = f"array.{len(arrays)}"
-        arrays[name] = np.asarray(value)
-        return {"__ndarray__" if isinstance(value, np.ndarray) else "__scalar__": name}
+        return arrays.add(value)
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
     raise TypeError(f"checkpoint state: a {type(value).__name__} is not plain data "
                     "(numpy arrays, numbers, strings, lists, dicts)")
 
 
-def from_plain(value: Any, arrays: Any) -> Any:
-    """The inverse of to_plain: `arrays` maps member names to arrays (an open npz archive)."""
+def _unpacked(ref: Any, arrays: dict[str, np.ndarray], scalar: bool) -> Any:
+    """The array (or scalar) a reference stands for; version 1's references name a member of its own."""
+    if isinstance(ref, str):
+        return np.array(arrays[ref])[()] if scalar else np.array(arrays[ref])
+    if scalar:
+        member, offset = ref
+        return arrays[member][int(offset)]
+    member, offset, shape, order = ref
+    if int(offset) < 0 or order not in ("C", "F"):
+        raise ValueError("a damaged array reference")
+    flat = arrays[member]
+    size = int(np.prod(shape, dtype=np.int64))
+    return np.array(flat[int(offset):int(offset) + size].reshape(shape, order=order))
+
+
+def from_plain(value: Any, arrays: dict[str, np.ndarray]) -> Any:
+    """The inverse of to_plain: `arrays` maps member names to arrays (an archive's, read once)."""
     if isinstance(value, dict):
         if set(value) == {"__ndarray__"}:
-            return np.array(arrays[value["__ndarray__"]])
+            return _unpacked(value["__ndarray__"], arrays, scalar=False)
         if set(value) == {"__scalar__"}:
-            return np.array(arrays[value["__scalar__"]])[()]
+            return _unpacked(value["__scalar__"], arrays, scalar=True)
         return {k: from_plain(v, arrays) for k, v in value.items()}
     if isinstance(value, list):
         return [from_plain(v, arrays) for v in value]
     return value
 
 
-def rows_from_parquet(data: bytes) -> list[dict]:
-    """trials.parquet's rows as the run loop keeps them (a dict per trial, plain Python values)."""
-    frame = pd.read_parquet(io.BytesIO(data))
-    columns = list(frame.columns)
-    values = [frame[c].tolist() for c in columns]   # a column at a time: pandas' per-row paths are slower
-    return [dict(zip(columns, row)) for row in zip(*values)]
-
-
 def checkpoint_bytes(state: dict, rows_parquet: bytes) -> bytes:
-    """A checkpoint file's bytes: the state tree as JSON + arrays, the rows as parquet (module doc)."""
-    arrays: dict[str, np.ndarray] = {}
+    """A checkpoint file's bytes: the state tree as JSON + packed arrays, the rows as parquet (module doc)."""
+    arrays = PackedArrays()
     meta = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "state": to_plain(state, arrays)}
     buf = io.BytesIO()
     np.savez(buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
-             rows=np.frombuffer(rows_parquet, dtype=np.uint8), **arrays)
+             rows=np.frombuffer(rows_parquet, dtype=np.uint8), **arrays.arrays())
     return buf.getvalue()
 
 
-def read_checkpoint_bytes(data: bytes) -> tuple[dict, list[dict]]:
-    """(state, rows) of a checkpoint file; ValueError (or another error of the readers) if it is damaged,
-    CheckpointTooNew if a later version of cpg_lab wrote it. Nothing in it can run as code."""
+def read_checkpoint_bytes(data: bytes) -> tuple[dict, pd.DataFrame]:
+    """(state, trials so far) of a checkpoint file; ValueError (or another error of the readers) if it
+    is damaged, CheckpointTooNew if a later version of cpg_lab wrote it. Nothing in it can run as code."""
     with np.load(io.BytesIO(data), allow_pickle=False) as archive:
         meta = json.loads(archive["meta"].tobytes().decode())
         if not isinstance(meta, dict) or meta.get("format") != CHECKPOINT_FORMAT:
@@ -147,8 +180,9 @@ def read_checkpoint_bytes(data: bytes) -> tuple[dict, list[dict]]:
             raise ValueError("no format version")
         if meta["version"] > CHECKPOINT_VERSION:
             raise CheckpointTooNew(meta["version"])
-        state = from_plain(meta["state"], archive)
-        rows = rows_from_parquet(archive["rows"].tobytes())
+        arrays = {name: archive[name] for name in archive.files if name not in ("meta", "rows")}
+        state = from_plain(meta["state"], arrays)
+        rows = pd.read_parquet(io.BytesIO(archive["rows"].tobytes()))
     return state, rows
 
 
@@ -197,9 +231,9 @@ class RunFolder:
         """Mark a run that stopped with an error (its checkpoint, if any, stays: it resumes from there)."""
         write_run_file(self.path / FAILED, (message + "\n").encode())
 
-    def write_trials(self, rows: list[dict]) -> bytes:
-        """trials.parquet from the rows so far; returns its bytes (the checkpoint holds the same)."""
-        data = parquet_bytes(pd.DataFrame(rows))
+    def write_trials(self, trials: pd.DataFrame) -> bytes:
+        """trials.parquet from the trials so far; returns its bytes (the checkpoint holds the same)."""
+        data = parquet_bytes(trials)
         write_run_file(self.path / TRIALS, data)
         return data
 
@@ -244,8 +278,8 @@ class RunFolder:
         """checkpoint.npz, atomically: `state` (plain data, see to_plain) and the rows' parquet bytes."""
         write_run_file(self.checkpoint_path, checkpoint_bytes(state, rows_parquet))
 
-    def load_checkpoint(self) -> tuple[dict, list[dict]] | None:
-        """(state, rows) of the checkpoint, None if there is none. An old pickle is never opened."""
+    def load_checkpoint(self) -> tuple[dict, pd.DataFrame] | None:
+        """(state, trials so far) of the checkpoint, None if there is none. An old pickle is never opened."""
         path = self.checkpoint_path
         if not path.exists():
             legacy = self.path / LEGACY_CHECKPOINT

@@ -11,7 +11,9 @@ any other code, and not saved by pickling the optimiser (a pickled np.random.ran
 to a detached copy). So each optimiser gets a private np.random.RandomState seeded with the integer
 cma's `seed` option would pass to np.random.seed: proposals are bit for bit those of plain
 `cma.CMAEvolutionStrategy(x0, sigma0, {'seed': s, 'bounds': [0, 1], ...})` (s ≥ 1; cma reads 0 as
-"the time"), yet nothing else can disturb them; a checkpoint replays the draws from the seed.
+"the time"), yet nothing else can disturb them. A checkpoint holds each optimiser's attributes as
+data (cpg_lab/learners/cma_state.py), and its history, to replay the draws from the seed where cma's
+version differs.
 """
 from __future__ import annotations
 
@@ -22,6 +24,7 @@ import numpy as np
 
 from cpg_lab.config.schema import CmaEsConfig, typed_learner
 from cpg_lab.learners.base import checked_reward
+from cpg_lab.learners.cma_state import NotData, restore, snapshot
 
 # Options this learner sets itself; `learner.options` may not override them.
 _OWN_OPTIONS = ("bounds", "popsize", "seed", "randn", "verbose", "verb_log", "verb_disp")
@@ -35,6 +38,9 @@ class PrivateRandn:
 
     def __call__(self, *shape: int) -> np.ndarray:
         return self.random_state.randn(*shape)
+
+
+_OWN_CLASSES = (PrivateRandn,)  # the one class of ours inside an optimiser (cma_state: `own`)
 
 
 class _Optimiser:
@@ -221,17 +227,27 @@ class CMAES:
 
     # ------------------------------------------------------------------ checkpointing
     def state_dict(self) -> dict[str, Any]:
-        """Plain data from which load_state_dict() rebuilds every optimiser by replaying its history
-        from the seed: per input code, the fitness of every population told (`told`, one row per
-        generation), the fitness of the population being served so far (`serving`, with `served`
-        saying whether it was asked), and a check (`mean`, `sigma`, `countiter`) that the replay
-        must reproduce exactly. Resumes bit for bit, also between ask and tell and mid-population."""
+        """Plain data from which load_state_dict() rebuilds every optimiser. Per input code: the
+        optimiser's state (`snapshot`: its attributes as data, cpg_lab/learners/cma_state.py; None
+        where one cannot be saved so), the population being served (`population`, with `served`
+        saying whether it was asked) and the fitness of its candidates told so far (`serving`); the
+        fitness of every population told (`told`, one row per generation), from which the optimiser
+        is replayed where the snapshot does not serve (another cma version); and a check (`mean`,
+        `sigma`, `countiter`) the rebuilt optimiser must pass exactly. Resumes bit for bit, also
+        between ask and tell and mid-population."""
         optimisers = []
         for opt in self._optimisers:
             es = opt.es
+            try:
+                saved = snapshot(es, own=_OWN_CLASSES)
+            except NotData:
+                saved = None
+            served = opt.population is not None
             optimisers.append({
+                "snapshot": saved,
                 "told": np.array(opt.history, dtype=float).reshape(len(opt.history), opt.popsize),
-                "served": opt.population is not None, "serving": np.array(opt.fitness, dtype=float),
+                "served": served, "serving": np.array(opt.fitness, dtype=float),
+                "population": np.array(opt.population if served else [], dtype=float),
                 "mean": np.array(es.mean, dtype=float), "sigma": float(es.sigma),
                 "countiter": int(es.countiter)})
         return {"name": self.name, "n_outputs": self.n_outputs, "n_inputs": self.n_inputs,
@@ -240,33 +256,45 @@ class CMAES:
                 "optimisers": optimisers, "last": self._last, "pending": self._pending,
                 "pending_sigma": float(self._pending_sigma)}
 
-    def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Restore a state_dict() exactly (replaying each optimiser's history); the learner's shape must
-        match, and the replay must reproduce the saved mean and σ bit for bit."""
-        for key in ("name", "n_outputs", "n_inputs", "trials"):
-            if state.get(key) != getattr(self, key):
-                raise ValueError(f"checkpoint {key}={state.get(key)!r} does not match this "
-                                 f"learner's {getattr(self, key)!r}")
-        codes = [np.ascontiguousarray(np.asarray(c, dtype=float)).tobytes() for c in state["codes"]]
-        self.seed = int(state["seed"])  # the replay draws from the seed the history was made with
-        optimisers = []
-        for k, saved in enumerate(state["optimisers"]):
-            opt = _Optimiser(self._new_es(k))
-            for fitness in np.asarray(saved["told"], dtype=float).reshape(-1, opt.popsize):
+    def _rebuilt(self, k: int, saved: dict[str, Any], cma_version: str | None) -> _Optimiser:
+        """Optimiser k from its saved state: the snapshot written onto a fresh optimiser when this is
+        the cma that saved it, else the history replayed from the seed (the same draws and updates)."""
+        opt = _Optimiser(self._new_es(k))
+        told = np.asarray(saved["told"], dtype=float).reshape(-1, opt.popsize)
+        if saved.get("snapshot") is not None and cma_version == self._cma.__version__:
+            restore(opt.es, saved["snapshot"], own=_OWN_CLASSES)
+            opt.history = told.tolist()
+            if saved["served"]:
+                opt.population = [np.array(c, dtype=float) for c in saved["population"]]
+        else:
+            for fitness in told:
                 population = [np.asarray(c, dtype=float) for c in opt.es.ask()]
                 opt.es.tell(population, fitness.tolist())
                 opt.history.append(fitness.tolist())
             if saved["served"]:
                 opt.population = [np.asarray(c, dtype=float) for c in opt.es.ask()]
-                opt.fitness = np.asarray(saved["serving"], dtype=float).tolist()
-            es = opt.es
-            if not (int(es.countiter) == int(saved["countiter"]) and float(es.sigma) == float(saved["sigma"])
-                    and np.array_equal(es.mean, np.asarray(saved["mean"]))):
-                raise ValueError(f"replaying CMA-ES optimiser {k} did not reproduce its saved state (made "
-                                 f"with cma {state.get('cma_version')}, this is cma {self._cma.__version__}): "
-                                 f"install cma=={state.get('cma_version')} to resume it")
-            optimisers.append(opt)
-        self._codes, self._optimisers = codes, optimisers
+        if saved["served"]:
+            opt.fitness = np.asarray(saved["serving"], dtype=float).tolist()
+        es = opt.es
+        if not (int(es.countiter) == int(saved["countiter"]) == len(opt.history)
+                and float(es.sigma) == float(saved["sigma"]) and np.array_equal(es.mean, np.asarray(saved["mean"]))):
+            raise ValueError(f"rebuilding CMA-ES optimiser {k} did not reproduce its saved state (made with "
+                             f"cma {cma_version}, this is cma {self._cma.__version__}): install "
+                             f"cma=={cma_version} to resume it")
+        return opt
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore a state_dict() exactly; the learner's shape must match, and each rebuilt optimiser
+        must have the saved mean, σ and generation bit for bit."""
+        for key in ("name", "n_outputs", "n_inputs", "trials"):
+            if state.get(key) != getattr(self, key):
+                raise ValueError(f"checkpoint {key}={state.get(key)!r} does not match this "
+                                 f"learner's {getattr(self, key)!r}")
+        codes = [np.ascontiguousarray(np.asarray(c, dtype=float)).tobytes() for c in state["codes"]]
+        self.seed = int(state["seed"])  # a replay draws from the seed the history was made with
+        self._optimisers = [self._rebuilt(k, saved, state.get("cma_version"))
+                            for k, saved in enumerate(state["optimisers"])]
+        self._codes = codes
         self._last = None if state["last"] is None else int(state["last"])
         self._pending = None if state["pending"] is None else int(state["pending"])
         self._pending_sigma = float(state["pending_sigma"])
