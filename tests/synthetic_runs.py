@@ -121,10 +121,7 @@ def make_rollout(hand, shape, size, rng, steps=300, dt=0.01, nu=5.5) -> pd.DataF
     cols["force.index"] = np.where(ci, 5.0, 0.0)
     cols["force.thumb"] = np.where(ct, 4.0, 0.0)
     cols["object_angle"] = np.cumsum(0.01 * (ci | ct))
-    df = pd.DataFrame(cols)
-    floats = df.select_dtypes("float64").columns
-    df[floats] = df[floats].astype(np.float32)
-    return df
+    return pd.DataFrame({k: v.astype(np.float32) if v.dtype == np.float64 else v for k, v in cols.items()})
 
 
 def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=0, n_trials=200,

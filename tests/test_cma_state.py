@@ -3,6 +3,7 @@ optimiser in another Python process to the same proposals, refusing what is not 
 history replay where no snapshot serves."""
 from __future__ import annotations
 
+import functools
 import os
 import subprocess
 import sys
@@ -24,8 +25,13 @@ from test_run_safety import proposals as play
 N = 12  # cma's population: 11 candidates
 
 
+@functools.lru_cache(maxsize=None)
+def learner_cfg():
+    return compose_config(["learner=cma_es"]).learner
+
+
 def build(seed=3):
-    return build_learner(compose_config(["learner=cma_es"]).learner, N, len(X), 400, seed)
+    return build_learner(learner_cfg(), N, len(X), 400, seed)
 
 
 
@@ -94,10 +100,10 @@ WRITER = textwrap.dedent("""
     import numpy as np
     import pandas as pd
     from cpg_lab.app.outputs import checkpoint_bytes
-    from cpg_lab.config.compose import compose_config
-    from cpg_lab.learners import build_learner, input_code
+    from cpg_lab.learners.cma_es import CMAES
+    from cpg_lab.learners.input_code import input_code
     x = input_code(0.03, "sphere", 0.05)
-    learner = build_learner(compose_config(["learner=cma_es"]).learner, 12, len(x), 400, 3)
+    learner = CMAES(12, len(x), 400, 3)  # its defaults: conf/learner/cma_es.yaml's (CmaEsConfig)
     for _ in range(int(sys.argv[1])):
         learner.tell(float(np.sin(5 * learner.ask(x)).sum()))
     rows = pd.DataFrame({"trial": [0]}).to_parquet()

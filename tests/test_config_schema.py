@@ -9,7 +9,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from conftest import ROOT, compose_config
-from cpg_lab.config.compose import check_command_keys
+from cpg_lab.config.compose import check_command_keys, compose_by_hydra
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.config.schema import ActorCriticConfig, CpgConfig, typed_learner
 from cpg_lab.learners.actor_critic import ActorCritic
@@ -75,3 +75,31 @@ def test_a_cpg_is_read_through_its_schema():
     assert cpg.ranges.nu == [0.0, 6.0] and cpg.experts.S.oscillators.N1.R is None
     with pytest.raises(ConfigError, match=r"^learner\.init\.actor\.scal: no such key"):
         typed_learner({"name": "actor_critic", "init": {"actor": {"scal": 1}}})
+
+
+# ---------------------------------------------------------------------- compose_config
+@pytest.mark.parametrize("overrides", [
+    [], ["seed=3", "trials=6", "checkpoint_every=3", "task.steps=30"],
+    ["hand=dlr", "object=cube_large", "task.steps=30", "task.steps=40"],
+    ["learner=cma_es", "learner.sigma0=0.3", "+learner.options.CMA_diagonal=true"],
+    ["+experiment=across_objects", "object.hinge_friction=0.003", "curriculum.held_out=cube_medium"],
+    ["hand.object_anchor=[0.0,1.0,0.0]", "rollout_trials=[5]", "object.mass=null", "physics=mujoco"],
+    ["object.friction=${hand.friction}", "cpg=C", "cpg.ranges.nu=[1.0,2.0]", "cpg.initial_phase=locked"],
+])
+def test_compose_config_is_hydras_composition(overrides):
+    """compose_config composes the files once and sets plain values after (cpg_lab/config/compose.py):
+    the config is Hydra's own, with every override given to Hydra."""
+    assert OmegaConf.to_yaml(compose_config(overrides)) == OmegaConf.to_yaml(compose_by_hydra(overrides))
+    again = compose_config(overrides)
+    again.seed = 99                                     # each call's config is its own
+    assert compose_config(overrides).seed != 99 or "seed=99" in overrides
+
+
+@pytest.mark.parametrize("overrides", [["trails=1"], ["task.steps=abc"], ["hand=dlrr"], ["seed=0,1"],
+                                       ["hand.thumb=1"], ["cpg=C", "cpg=1"]])
+def test_compose_config_fails_as_hydra_does(overrides):
+    with pytest.raises(Exception) as ours:
+        compose_config(overrides)
+    with pytest.raises(Exception) as hydras:
+        compose_by_hydra(overrides)
+    assert type(ours.value) is type(hydras.value) and str(ours.value) == str(hydras.value)

@@ -27,11 +27,12 @@ STOP = 0.047  # s: the friction test's stopping time
 
 @pytest.fixture(scope="module")
 def configs():
-    """(hand, object) → composed config; and hand → its physics step, as Simulation computes it."""
-    cfgs = {(hand, obj): compose_config([f"hand={hand}", f"object={obj}", "object.hinge_friction=0"]) for hand in HANDS for obj in OBJECTS}
-    steps = {hand: cfgs[hand, OBJECTS[0]].controller.control_dt / cfgs[hand, OBJECTS[0]].hand.substeps
-             for hand in HANDS}
-    return cfgs, steps
+    """object → composed config (its object node and the controller, which no hand changes); and
+    hand → its physics step, as Simulation computes it."""
+    objects = {obj: compose_config([f"object={obj}", "object.hinge_friction=0"]) for obj in OBJECTS}
+    hands = {hand: compose_config([f"hand={hand}"]) for hand in HANDS}
+    steps = {hand: cfg.controller.control_dt / cfg.hand.substeps for hand, cfg in hands.items()}
+    return objects, steps
 
 
 def inertia_of(cfg) -> float:
@@ -73,9 +74,9 @@ def iterate(law, omega0, n):
 @pytest.mark.slow
 @pytest.mark.parametrize("hand", HANDS)
 def test_free_hinge_keeps_its_speed(configs, hand):
-    cfgs, steps = configs
+    objects, steps = configs
     for obj in OBJECTS:
-        omegas = spin(cfgs[hand, obj], steps[hand])
+        omegas = spin(objects[obj], steps[hand])
         assert np.all(omegas == OMEGA0), f"{hand} {obj}: free hinge at {omegas[-1]} rad/s after {SECONDS} s"
 
 
@@ -83,13 +84,13 @@ def test_free_hinge_keeps_its_speed(configs, hand):
 def test_coulomb_friction_decays_linearly_stops_and_stays_stopped(configs, hand):
     """F chosen per object to stop a 5 rad/s spin in 47 ms (between two steps, so round-off cannot blur
     which): ω_n = ω0 − n·dt·F/I down to 0, then exactly 0 for the rest of 0.1 s; also spun the other way."""
-    cfgs, steps = configs
+    objects, steps = configs
     dt = steps[hand]
     for obj in OBJECTS:
-        inertia = inertia_of(cfgs[hand, obj])
+        inertia = inertia_of(objects[obj])
         force = inertia * OMEGA0 / STOP
         for omega0 in (OMEGA0, -OMEGA0):
-            omegas = spin(cfgs[hand, obj], dt, omega0=omega0, friction=force)
+            omegas = spin(objects[obj], dt, omega0=omega0, friction=force)
             n = np.arange(1, len(omegas) + 1)
             linear = np.sign(omega0) * np.maximum(abs(omega0) - n * dt * force / inertia, 0.0)
             law = iterate(lambda w: coulomb_speed(w, force, inertia, dt), omega0, len(omegas))
@@ -105,8 +106,8 @@ def test_coulomb_friction_decays_linearly_stops_and_stays_stopped(configs, hand)
 
 def test_friction_holds_below_its_force_and_slips_above(configs):
     """Coulomb: a torque below F leaves the object still; above it, it accelerates at (τ − F)/I."""
-    cfgs, steps = configs
-    cfg, dt = cfgs["icub", "sphere_large"], steps["icub"]
+    objects, steps = configs
+    cfg, dt = objects["sphere_large"], steps["icub"]
     inertia, force = inertia_of(cfg), 1e-3
     held = spin(cfg, dt, omega0=0.0, friction=force, torque=0.9 * force)
     assert np.all(np.abs(held) < 1e-12)
@@ -121,12 +122,12 @@ def test_viscous_damping_decays_exponentially_and_never_reverses(configs, hand, 
     """c = x·I/dt: PyBullet's explicit damper gives ω_n = ω0 (1 − x)^n exactly (to round-off); that is an
     exponential whose rate −ln(1 − x)/dt lies between the continuous law's c/I and c/I·(−ln(1 − x)/x)
     (1.054 at x = 0.1, 1.374 at 0.49): the tolerance against e^(−ct/I) the discrete law allows."""
-    cfgs, steps = configs
+    objects, steps = configs
     dt = steps[hand]
     for obj in OBJECTS:
-        inertia = inertia_of(cfgs[hand, obj])
+        inertia = inertia_of(objects[obj])
         damping = x * inertia / dt
-        omegas = spin(cfgs[hand, obj], dt, damping=damping)
+        omegas = spin(objects[obj], dt, damping=damping)
         assert np.all(omegas > 0) and np.all(np.diff(omegas) < 0), f"{hand} {obj}: reversed or not decaying"
         law = iterate(lambda w: damped_speed(w, damping_step(damping, inertia, dt)), OMEGA0, len(omegas))
         np.testing.assert_allclose(omegas, law, rtol=1e-9, err_msg=f"{hand} {obj}")
@@ -137,8 +138,8 @@ def test_viscous_damping_decays_exponentially_and_never_reverses(configs, hand, 
 
 def test_damping_with_friction_is_the_damper_then_the_motor(configs):
     """Both at once: each step the explicit damper, then the friction motor (a constraint, solved after)."""
-    cfgs, steps = configs
-    cfg, dt = cfgs["dlr", "cube_large"], steps["dlr"]
+    objects, steps = configs
+    cfg, dt = objects["cube_large"], steps["dlr"]
     inertia = inertia_of(cfg)
     damping, force = 0.3 * inertia / dt, inertia * OMEGA0 / 0.2
     omegas = spin(cfg, dt, damping=damping, friction=force)
@@ -152,13 +153,13 @@ def test_damping_with_friction_is_the_damper_then_the_motor(configs):
 def test_damping_the_step_cannot_carry_is_refused(configs, hand):
     """Past MAX_DAMPING_STEP the build refuses, naming the key, the step and the largest damping it takes;
     just below it builds."""
-    cfgs, steps = configs
+    objects, steps = configs
     dt = steps[hand]
     for obj in OBJECTS:
-        limit = MAX_DAMPING_STEP * inertia_of(cfgs[hand, obj]) / dt
-        spin(cfgs[hand, obj], dt, damping=0.99 * limit, seconds=dt)
+        limit = MAX_DAMPING_STEP * inertia_of(objects[obj]) / dt
+        spin(objects[obj], dt, damping=0.99 * limit, seconds=dt)
         with pytest.raises(ConfigError) as err:
-            spin(cfgs[hand, obj], dt, damping=1.01 * limit, seconds=dt)
+            spin(objects[obj], dt, damping=1.01 * limit, seconds=dt)
         message = str(err.value)
         assert message.startswith(f"object.hinge_damping={1.01 * limit}: dt·c/I = ")
         assert f"at the {dt * 1e3:g} ms physics step" in message and f"≤ {limit:.3g}" in message
@@ -169,8 +170,8 @@ def test_the_refused_damper_is_unstable(configs):
     """What the refusal prevents: the small cube at the iCub's 2.5 ms step, c = 1e-2 (x = 17.4), spun at
     5 rad/s, set on PyBullet's jointDamping directly: one step gives 5·(1 − x) = −82 rad/s, the next
     Bullet's 100 rad/s clamp."""
-    cfgs, steps = configs
-    cfg, dt = cfgs["icub", "cube_small"], steps["icub"]
+    objects, steps = configs
+    cfg, dt = objects["cube_small"], steps["icub"]
     inertia = inertia_of(cfg)
     ctrl = cfg.controller
     client = make_client(dt, list(ctrl.gravity), int(ctrl.solver_iterations))
