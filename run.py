@@ -13,8 +13,9 @@ from cpg_lab.app.experiment import run_experiment
 from cpg_lab.app.lock import RunLocked
 from cpg_lab.app.stops import RunStopped
 from cpg_lab.config.compose import check_command_keys
-from cpg_lab.config.errors import ConfigError, PhysicsDiverged
+from cpg_lab.config.errors import ConfigError
 from cpg_lab.config.schema import register_configs
+from cpg_lab.sim.diverged import PhysicsDiverged
 
 
 register_configs()

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from conftest import HANDS, OBJECTS, ROOT, compose_config
-from cpg_lab.config.errors import ConfigError, PhysicsDiverged
+from cpg_lab.config.errors import ConfigError
+from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.engines import ENGINES, make_simulation
 from cpg_lab.sim.objects import object_mass_and_inertia
 

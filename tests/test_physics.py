@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from conftest import HANDS, OBJECTS, ROOT
-from cpg_lab.config.errors import ConfigError, PhysicsDiverged
+from cpg_lab.config.errors import ConfigError
+from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.hand import DOF_SLOTS
 
 STEPS = 300

@@ -17,12 +17,13 @@ from cpg_lab.app.lock import RunLock
 from cpg_lab.app.outputs import RunFolder, atomic_write_bytes
 from cpg_lab.app.stops import RunStopped, StopSignals, signal_name
 from cpg_lab.app.trials import Trials
-from cpg_lab.config.errors import ConfigError, PhysicsDiverged
+from cpg_lab.config.errors import ConfigError
 from cpg_lab.config.schema import check_keys, typed_learner
 from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.base import build_learner
 from cpg_lab.learners.input_code import input_code
 from cpg_lab.records import DOF_SLOTS
+from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.objects import validate_object
 from cpg_lab.sim.engines import make_simulation
 

@@ -3,7 +3,3 @@
 
 class ConfigError(ValueError):
     """A config value that cannot work; raised before any trial runs."""
-
-
-class PhysicsDiverged(RuntimeError):
-    """The physics produced NaN or a runaway velocity; names the trial step and what to change."""

@@ -20,7 +20,8 @@ import xml.etree.ElementTree as ET
 import mujoco
 import numpy as np
 
-from cpg_lab.config.errors import ConfigError, PhysicsDiverged
+from cpg_lab.config.errors import ConfigError
+from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.objects import object_mass_and_inertia, validate_object
 from cpg_lab.sim.simulation import Simulation, TrialRecord, trial_input
 

@@ -6,9 +6,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cpg_lab.config.errors import ConfigError, PhysicsDiverged
+from cpg_lab.config.errors import ConfigError
 from cpg_lab.sim.client import make_client
 from cpg_lab.sim.controller import pd_torque
+from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.hand import DOF_SLOTS, Hand
 from cpg_lab.sim.objects import HingedObject, object_radius
 from cpg_lab.sim.reward import reward_divisor, reward_of_rotation
