@@ -455,8 +455,6 @@ def load_runs(paths, quiet: bool = False) -> Runs:
     trials = pd.concat(trial_parts, ignore_index=True, sort=False)
     if ROWS_COLUMN in trials.columns:  # reference copies loaded with a run's own trials: 1 trial a row
         trials[ROWS_COLUMN] = trials[ROWS_COLUMN].fillna(1).astype(np.int64)
-    if "object" in trials.columns:   # the per-trial object name; the key comes from the config
-        trials = trials.rename(columns={"object": "trial_object"})
     key_cols = ["run", *KEYS, "finished"] + [f"override.{k}" for k in ov_keys]
     attach = {}
     for col in key_cols:

@@ -22,6 +22,7 @@ from omegaconf import OmegaConf
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from cpg_lab import records  # noqa: E402
 from cpg_lab.app.outputs import CHECKPOINT, LEGACY_CHECKPOINT, RunFolder, parquet_bytes, to_plain  # noqa: E402
 from cpg_lab.cpg.network import CPGNetwork  # noqa: E402
 from cpg_lab.learners.base import build_learner  # noqa: E402
@@ -34,24 +35,25 @@ class NotConverted(Exception):
     pass
 
 
-def cma_history(inner: dict, rows: list[dict]) -> list[list[float]]:
-    """−reward of every trial, per optimiser: optimiser k is the k-th object to appear in the rows
+def cma_history(inner: dict, trials: pd.DataFrame) -> list[list[float]]:
+    """−reward of every trial, per optimiser: optimiser k is the k-th object to appear in the trials
     (CMAES keeps one optimiser per input code, in order of first ask)."""
-    order = list(dict.fromkeys(str(r["object"]) for r in rows))
+    objects = [str(o) for o in trials[records.TRIAL_OBJECT]]
+    order = list(dict.fromkeys(objects))
     if len(order) != len(inner["codes"]):
         raise NotConverted(f"{len(order)} objects in the trials but {len(inner['codes'])} CMA-ES optimisers "
                            "(objects sharing an input code): cannot tell whose rewards are whose")
     fitness: list[list[float]] = [[] for _ in order]
-    for r in rows:
-        fitness[order.index(str(r["object"]))].append(-float(r["reward"]))
+    for obj, reward in zip(objects, trials[records.REWARD]):
+        fitness[order.index(obj)].append(-float(reward))
     return fitness
 
 
-def convert_cma(state: dict, rows: list[dict], seed: int) -> dict:
+def convert_cma(state: dict, trials: pd.DataFrame, seed: int) -> dict:
     """The old state (one pickle of every optimiser) as today's plain state (the history to replay)."""
     inner = pickle.loads(state["optimisers"])
     optimisers = []
-    for k, (opt, fitness) in enumerate(zip(inner["optimisers"], cma_history(inner, rows))):
+    for k, (opt, fitness) in enumerate(zip(inner["optimisers"], cma_history(inner, trials))):
         done = int(opt.es.countiter) * opt.popsize
         if len(fitness) != done + len(opt.fitness) or fitness[done:] != list(opt.fitness):
             raise NotConverted(f"CMA-ES optimiser {k}: the trials' rewards do not match its told populations")
@@ -77,8 +79,9 @@ def convert(old: dict) -> tuple[dict, bytes]:
     network = CPGNetwork.from_config(cfg.cpg, DOF_SLOTS)
     learner = build_learner(cfg.learner, network.n_outputs, int(learner_state["n_inputs"]), int(cfg.trials),
                             int(cfg.seed))
+    trials = records.upgraded_trials(pd.DataFrame(old["rows"]))
     if learner_state.get("name") == "cma_es" and isinstance(learner_state.get("optimisers"), bytes):
-        learner_state = convert_cma(learner_state, old["rows"], learner.seed)
+        learner_state = convert_cma(learner_state, trials, learner.seed)
     try:
         learner.load_state_dict(learner_state)
     except (KeyError, TypeError, ValueError) as err:
@@ -87,7 +90,7 @@ def convert(old: dict) -> tuple[dict, bytes]:
              "evals": [[int(t), r] for t, r in old.get("evals", {}).items()], "config": old["config"],
              "wall_time_s": float(old.get("wall_time_s", 0.0))}
     to_plain(state)  # plain data all through (raises TypeError otherwise)
-    return state, parquet_bytes(pd.DataFrame(old["rows"]))
+    return state, parquet_bytes(trials)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -29,3 +29,20 @@ def make_sim():
     yield make
     for sim in made:
         sim.close()
+
+
+def at_trial(monkeypatch, number: int, action) -> None:
+    """`action()` runs as trial `number` of a run starts (cpg_lab.app.experiment.Experiment.trial), and the
+    trial then runs unless `action` raises: an interruption at a known trial. `monkeypatch.undo()` ends it."""
+    from cpg_lab.app.experiment import Experiment
+    real_trial = Experiment.trial
+
+    def trial(self, t):
+        if t == number:
+            action()
+        return real_trial(self, t)
+    monkeypatch.setattr(Experiment, "trial", trial)
+
+
+def interrupt() -> None:
+    raise KeyboardInterrupt

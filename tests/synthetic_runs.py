@@ -21,6 +21,8 @@ import numpy as np
 import pandas as pd
 from omegaconf import OmegaConf
 
+from cpg_lab.records import TRIAL_OBJECT
+
 SLOTS = ("FE_I", "AA_I", "FE_T", "ROT_T")
 SIZES_M = {"small": 0.028, "medium": 0.032, "large": 0.036}
 SHAPES = ("sphere", "cylinder", "cube")
@@ -82,7 +84,7 @@ def make_trials(hand, shape, size, cpg, seed, n_trials, rng) -> pd.DataFrame:
     for j, k in enumerate(("none", "index", "thumb", "both")):
         cols[f"contact.{k}"] = fr[:, j]
     df = pd.DataFrame(cols)
-    df["object"] = f"{shape}_{size}"
+    df[TRIAL_OBJECT] = f"{shape}_{size}"
     return df
 
 
@@ -141,7 +143,7 @@ def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=
     rising linearly to it).
     ``curriculum``: object names (``shape_size``) of a run trained across objects
     (``+experiment=across_objects``): config ``curriculum.objects`` / ``held_out`` (``cfg.object``
-    stays the placeholder), a per-trial ``object`` drawn from the trained ones, ``reward_eval`` and
+    stays the placeholder), a per-trial ``trial_object`` drawn from the trained ones, ``reward_eval`` and
     ``reward_eval.<object>`` on evaluation rows (trial 0, every ``eval_every``, the last), rising
     linearly to ``eval_rewards[object]`` at the last trial, and result.json as cpg_lab/app/experiment.py
     writes it. No rollouts unless ``rollout_trials`` is given (then per object, rollouts/<object>/).
@@ -189,7 +191,7 @@ def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=
         trained = [n for n in curriculum if n != held_out]
         eval_rewards = eval_rewards or {n: _final_target(hand, n.split("_")[0], n.split("_")[1], cpg, seed)
                                         for n in curriculum}
-        trials["object"] = np.asarray(trained)[rng.integers(len(trained), size=n_trials)]
+        trials[TRIAL_OBJECT] = np.asarray(trained)[rng.integers(len(trained), size=n_trials)]
         for n in curriculum:
             trials[f"reward_eval.{n}"] = np.where(ev_rows, eval_rewards[n] * ramp, np.nan)
         trials["reward_eval"] = np.where(ev_rows, np.mean([eval_rewards[n] for n in trained]) * ramp, np.nan)

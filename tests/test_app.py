@@ -184,7 +184,7 @@ def finished(tmp_path):
     (["trials=0"], ["error: trials=0: must be ≥ 1"]),
     (["no_such_key=1"], ["error: no_such_key: no such key (allowed here: hand, object,"]),
     (["hand.no_such_key=1"], ["error: hand.no_such_key: no such key (allowed here: name, urdf,"]),
-    (["+learner.eta_actr=0.5"], ["error: learner.eta_actr: no such key (allowed here: name, eta_actor,"]),
+    (["+learner.eta_actr=0.5"], ["error: learner.eta_actr: no such key (allowed here: name, seed_offset, input, eta_actor,"]),
     (["object.size=big"], ["object.size", "could not be converted"]),
     (["learner.eta_actor=0"], ["error: learner.eta_actor"]),
     (["hand.substeps=1", "controller.armature_factor=1", "controller.gain_scale=1.0"],

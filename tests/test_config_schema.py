@@ -20,17 +20,18 @@ GROUPS = {
     "hand": ("hand.scael", "name, urdf, scale", []),
     "hand.thumb": ("hand.thumb.oposition", "opposition, fixed_opposition_deg", []),
     "object": ("object.hinge_frcition", "name, shape, size", []),
-    "controller": ("controller.gain_scal", "name, control_dt, gain_scale", []),
+    "controller": ("controller.gain_scal", "control_dt, gain_scale", []),
     "task": ("task.step", "direction, ", []),
     "curriculum": ("curriculum.held", "objects, held_out", []),
     "paths": ("paths.output", "root_dir, output_dir", []),
     "cpg": ("cpg.initial_phse", "name, selector, shared_frequency", []),
     "cpg.constants": ("cpg.constants.aa", "a, b, w", []),
     "cpg.experts": ("cpg.experts.C.oscillators.N1.Rr", "drives, R, C", ["cpg=C"]),
-    "learner=actor_critic": ("learner.eta_actr", "name, eta_actor, eta_critic", []),
+    "learner=actor_critic": ("learner.eta_actr", "name, seed_offset, input, eta_actor, eta_critic", []),
     "learner.noise": ("learner.noise.strat", "start, end, anneal_fraction", []),
-    "learner=cma_es": ("learner.sigma", "name, x0, sigma0", ["learner=cma_es"]),
-    "learner=random_search": ("learner.seed_ofset", "name, seed_offset", ["learner=random_search"]),
+    "learner=cma_es": ("learner.sigma", "name, seed_offset, input, x0, sigma0", ["learner=cma_es"]),
+    "learner=random_search": ("learner.seed_ofset", "name, seed_offset, input", ["learner=random_search"]),
+    "learner.input": ("learner.input.max_sise", "max_size", []),
 }
 
 

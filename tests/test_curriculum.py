@@ -7,7 +7,8 @@ import pandas as pd
 import pytest
 
 import cpg_lab.app.experiment as experiment
-from conftest import compose_config
+from cpg_lab import records
+from conftest import at_trial, compose_config, interrupt
 from cpg_lab.app.experiment import run_experiment
 from cpg_lab.config.errors import ConfigError
 
@@ -20,8 +21,8 @@ SMALL = ["+experiment=across_objects", "trials=12", "task.steps=40", "eval_every
 def test_trains_on_all_but_the_held_out_object_and_evaluates_all(tmp_path):
     result = run_experiment(compose_config(SMALL), tmp_path / "run")
     trials = pd.read_parquet(tmp_path / "run" / "trials.parquet")
-    assert len(trials) == 12 and "cube_medium" not in set(trials["object"])
-    assert trials["object"].nunique() > 3  # drawn across objects, not one
+    assert len(trials) == 12 and "cube_medium" not in set(trials[records.TRIAL_OBJECT])
+    assert trials[records.TRIAL_OBJECT].nunique() > 3  # drawn across objects, not one
     evaluated = trials.dropna(subset=["reward_eval"])
     assert list(evaluated["trial"]) == [0, 5, 11]
     for name in ("cube_medium", "sphere_small", "cylinder_large"):
@@ -43,17 +44,10 @@ def test_the_held_out_object_gets_its_own_input_code(tmp_path):
 
 def test_interrupted_curriculum_resumes_exactly(tmp_path, monkeypatch):
     run_experiment(compose_config(SMALL), tmp_path / "whole")
-    real_trial = experiment.Experiment.trial
-
-    def dies_at_8(self, trial):
-        if trial == 8:
-            raise KeyboardInterrupt
-        return real_trial(self, trial)
-
-    monkeypatch.setattr(experiment.Experiment, "trial", dies_at_8)
+    at_trial(monkeypatch, 8, interrupt)
     with pytest.raises(KeyboardInterrupt):
         run_experiment(compose_config(SMALL), tmp_path / "cut")
-    monkeypatch.setattr(experiment.Experiment, "trial", real_trial)
+    monkeypatch.undo()
     run_experiment(compose_config(SMALL), tmp_path / "cut")
     pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "whole" / "trials.parquet"),
                                   pd.read_parquet(tmp_path / "cut" / "trials.parquet"), check_exact=True)

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 from omegaconf import OmegaConf
 
-from conftest import compose_config
+from conftest import at_trial, compose_config, interrupt
 from cpg_lab.learners import Learner, build_learner, input_code
 from test_actor_critic import X, network, parameter_task
 
@@ -279,17 +279,11 @@ def test_an_interrupted_cma_es_run_resumes_mid_population_exactly(tmp_path, monk
     overrides = ["learner=cma_es", "trials=20", "task.steps=30", "checkpoint_every=5"]
     experiment.run_experiment(compose_config(overrides), tmp_path / "straight")
 
-    real_trial = experiment.Experiment.trial
-
-    def crash_at_7(self, trial):
-        if trial == 7:
-            raise KeyboardInterrupt
-        return real_trial(self, trial)
-    monkeypatch.setattr(experiment.Experiment, "trial", crash_at_7)
+    at_trial(monkeypatch, 7, interrupt)
     with pytest.raises(KeyboardInterrupt):                     # checkpoint at 5: H's population is 13
         experiment.run_experiment(compose_config(overrides), tmp_path / "resumed")
     assert not (tmp_path / "resumed" / "result.json").exists()
-    monkeypatch.setattr(experiment.Experiment, "trial", real_trial)
+    monkeypatch.undo()
     experiment.run_experiment(compose_config(overrides), tmp_path / "resumed")
     pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "resumed" / "trials.parquet"),
                                   pd.read_parquet(tmp_path / "straight" / "trials.parquet"))

@@ -21,6 +21,7 @@ import pandas as pd
 import pytest
 
 from conftest import ROOT, compose_config
+from cpg_lab import records
 from cpg_lab.app.lock import LOCK
 from cpg_lab.app.outputs import (CHECKPOINT, LEGACY_CHECKPOINT, TRIALS, RunFolder, checkpoint_bytes,
                                  read_checkpoint_bytes, to_plain)
@@ -200,7 +201,8 @@ def test_the_converter_turns_an_old_checkpoint_into_one_that_resumes_exactly(tmp
     assert proc.wait(timeout=300) == 128 + signal.SIGTERM
     folder = folder_of(tmp_path)
     state, rows = RunFolder(folder).load_checkpoint()
-    old = {"next_trial": state["next_trial"], "experiment": state["experiment"], "rows": rows.to_dict("records"),
+    old_rows = rows.rename(columns={records.TRIAL_OBJECT: "object"}).to_dict("records")   # the old column name
+    old = {"next_trial": state["next_trial"], "experiment": state["experiment"], "rows": old_rows,
            "evals": {int(t): r for t, r in state["evals"]}, "config": state["config"],
            "wall_time_s": state["wall_time_s"]}
     (folder / CHECKPOINT).unlink()
@@ -237,7 +239,7 @@ def test_the_converter_turns_pickled_cma_es_optimisers_into_their_history(stop_a
     expected = proposals(build_learner(cfg, 12, len(X), 400, 3), 300)
     first = build_learner(cfg, 12, len(X), 400, 3)
     got = proposals(first, stop_at)
-    rows = [{"object": "sphere_small", "reward": reward_of(y)} for y in got]
+    rows = records.upgraded_trials(pd.DataFrame([{"object": "sphere_small", "reward": reward_of(y)} for y in got]))
     old = {k: v for k, v in first.state_dict().items()
            if k in ("name", "n_outputs", "n_inputs", "trials", "trial", "cma_version")}
     old["optimisers"] = pickle.dumps({"codes": first._codes, "optimisers": first._optimisers, "last": first._last,

@@ -1,7 +1,6 @@
 # Eq 13 as explicit joint torque, recomputed at every physics sub-step (hand.substeps per control step).
 # How the paper's gains are read (docs/physics.md): as N·mm/rad (gain_scale 1e-3), with a
 # reflected motor inertia of armature_factor × each moving link's inertia.
-name: pd
 control_dt: 0.01
 gain_scale: 1.0e-3
 armature_factor: 100.0

@@ -5,7 +5,8 @@
 #   noise {start 0.5, end 0.05, anneal_fraction 0.6} (Eq 3: n linear start → end over that fraction
 #   of the trials, then constant), init {actor: uniform 0.1, critic: zeros} (initial weights),
 #   seed_offset 0 (the PCG64 stream, seeded with run seed + seed_offset, draws the actor weights,
-#   then the critic weights, then one noise vector per trial).
+#   then the critic weights, then one noise vector per trial), input.max_size 0.036 (m: the size
+#   that turns all eight units of the input code's size on, Section 2.2.1; every learner's).
 # Set any of them here or on the command line (learner.eta_actor=0.2); `--cfg job` prints them all.
 defaults:
   - /schema/learner/actor_critic@_here_

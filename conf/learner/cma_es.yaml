@@ -6,7 +6,8 @@
 # number or a list of n_outputs in [0, 1]), sigma0 0.25 (the initial step size), popsize null (cma's
 # 4 + floor(3 ln n)), seed_offset 0 (cma's N(0,1) numbers come from a private RandomState seeded with
 # run seed + seed_offset), options {} (further cma.CMAOptions, e.g. {CMA_diagonal: true}; not
-# bounds/popsize/seed/randn/verbose/verb_log/verb_disp, which the learner sets itself).
+# bounds/popsize/seed/randn/verbose/verb_log/verb_disp, which the learner sets itself),
+# input.max_size 0.036 (m: the size that turns all eight units of the input code's size on; every learner's).
 defaults:
   - /schema/learner/cma_es@_here_
   - _self_

@@ -19,6 +19,7 @@ from cpg_lab.app.stops import RunStopped, StopSignals, signal_name
 from cpg_lab.app.trials import Trials
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.config.schema import check_keys, typed_learner
+from cpg_lab.config.upgrade import upgraded
 from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.base import build_learner
 from cpg_lab.learners.input_code import input_code
@@ -41,7 +42,23 @@ def identity(cfg: DictConfig) -> str:
     plain.pop("hydra", None)
     if not plain.get("curriculum", {}).get("objects"):
         plain.pop("curriculum", None)  # one object: the curriculum decides nothing
+    return _identity_text(plain)
+
+
+def _identity_text(plain: dict) -> str:
     return OmegaConf.to_yaml(OmegaConf.create(plain), sort_keys=True)
+
+
+def same_identity(saved: str, me: str) -> bool:
+    """Whether a kept identity (a checkpoint's, run_config/identity.yaml) is `me`, today's, once read on
+    today's schema (cpg_lab/config/upgrade.py: a key that moved decides the same numbers)."""
+    if saved == me:
+        return True
+    try:
+        plain = OmegaConf.to_container(OmegaConf.create(saved))
+    except Exception:  # noqa: BLE001 - not a config: not this one
+        return False
+    return isinstance(plain, dict) and _identity_text(upgraded(plain)) == me
 
 
 def validate_run(cfg: DictConfig) -> None:
@@ -91,8 +108,8 @@ class Experiment:
             validate_object(obj)
         try:
             self.network = CPGNetwork.from_config(cfg.cpg, DOF_SLOTS)
-            self.codes = {name: input_code(float(o.size), str(o.shape), float(cfg.task.max_size))
-                          for name, o in objects.items()}
+            max_size = float(typed_learner(cfg.learner).input.max_size)
+            self.codes = {name: input_code(float(o.size), str(o.shape), max_size) for name, o in objects.items()}
             self.learner = build_learner(cfg.learner, self.network.n_outputs, len(self.codes[self.train[0]]),
                                          int(cfg.trials), int(cfg.seed))
         except ValueError as err:
@@ -127,11 +144,12 @@ class Experiment:
         if not math.isfinite(reward):
             raise ConfigError(f"trial {trial}: the physics returned a non-finite reward ({reward})")
         info = self.learner.tell(reward)
-        row = {"trial": trial, "object": name, "reward": reward, "rotation": record.rotation,
-               "td": info.get("td", math.nan), "evaluation": info.get("evaluation", math.nan), "noise": noise}
+        row = {records.TRIAL: trial, records.TRIAL_OBJECT: name, records.REWARD: reward,
+               records.ROTATION: record.rotation, records.TD: info.get("td", math.nan),
+               records.EVALUATION: info.get("evaluation", math.nan), records.NOISE: noise}
         row.update(self.network.decode(y))
         row.update(record.contact_fractions())
-        row["reward_eval"] = math.nan
+        row[records.REWARD_EVAL] = math.nan
         return row
 
     def rollout(self, name: str) -> tuple[float, dict, np.ndarray]:
@@ -212,7 +230,8 @@ def _run_owned(cfg: DictConfig, folder: RunFolder) -> dict:
     run_dir = folder.path
     me = identity(cfg)
     if folder.finished and not cfg.overwrite:
-        if folder.restore_first_config(me):
+        kept = folder.restore_first_config()
+        if kept is not None and not same_identity(kept, me):
             log.warning("%s was finished under another config than this command composes now (a default "
                         "changed?): skipped, and its .hydra/ put back as it was run; overwrite=true re-runs "
                         "it under today's config", run_dir)
@@ -224,7 +243,7 @@ def _run_owned(cfg: DictConfig, folder: RunFolder) -> dict:
         if cfg.overwrite:
             folder.clear()
         checkpoint = folder.load_checkpoint()  # a bad checkpoint is one line
-        if checkpoint is not None and checkpoint[0]["config"] != me:
+        if checkpoint is not None and not same_identity(checkpoint[0]["config"], me):
             raise ConfigError(f"checkpoint in {run_dir} was made with another config: delete it, or run "
                               "with overwrite=true, to start this one afresh")
         folder.keep_first_config(me)
@@ -242,7 +261,7 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
     evals: dict[int, float] = {}
     state = None
     if checkpoint is not None:
-        state, done_trials = checkpoint[0], Trials(checkpoint[1])
+        state, done_trials = checkpoint[0], Trials(records.upgraded_trials(checkpoint[1]))
         try:
             exp.load_state_dict(state["experiment"])
         except (KeyError, TypeError, ValueError) as err:

@@ -257,18 +257,18 @@ class RunFolder:
                 shutil.copy2(f, first / f.name)
         write_run_file(first / IDENTITY, identity.encode())
 
-    def restore_first_config(self, identity: str) -> bool:
-        """For a finished run: put .hydra/ back as the run was made; returns whether the config that
-        decides its numbers differs from `identity` (today's)."""
+    def restore_first_config(self) -> str | None:
+        """For a finished run: put .hydra/ back as the run was made; returns the config that decided
+        its numbers, as kept (None where none was)."""
         first = self.path / FIRST_HYDRA
         if not first.is_dir():
-            return False
+            return None
         hydra_dir = self.path / HYDRA
         for f in first.iterdir():
             if f.name != IDENTITY and hydra_dir.is_dir():
                 shutil.copy2(f, hydra_dir / f.name)
         saved = first / IDENTITY
-        return saved.is_file() and saved.read_text() != identity
+        return saved.read_text() if saved.is_file() else None
 
     @property
     def checkpoint_path(self) -> Path:

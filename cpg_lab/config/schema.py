@@ -21,6 +21,7 @@ from omegaconf import MISSING, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from cpg_lab.config.errors import ConfigError
+from cpg_lab.config.upgrade import upgraded
 
 
 @dataclass
@@ -84,7 +85,7 @@ class ObjectConfig:
 
 @dataclass
 class ControllerConfig:
-    name: str = "pd"
+    """The PD law of Eq 13 (cpg_lab/sim/controller.py), the one controller."""
     control_dt: float = 0.01  # s, one step of the CPG trajectory (the paper's integration step)
     gain_scale: float = 1e-3  # the paper's Kp, Kd read as N·mm/rad (docs/physics.md)
     armature_factor: float = 100.0  # link inertia × this: a reflected motor inertia (docs/physics.md)
@@ -101,7 +102,6 @@ class TaskConfig:
     reward_unit: str = "rad"  # rad | turn (rotation / 2π) | rad_per_s (rotation / trial duration): docs/cpg_and_learner.md
     reward_scale: float = 1.0  # a fixed constant on top of the unit
     steps: int = 300  # control steps per trial
-    max_size: float = 0.036  # m: the size that turns all eight units of the input's size code on
 
 
 @dataclass
@@ -206,7 +206,21 @@ class InitConfig:
 
 
 @dataclass
-class ActorCriticConfig:
+class InputCodeConfig:
+    """The learner's input x (Section 2.2.1): a thermometer code of the object's size, and its shape."""
+    max_size: float = 0.036  # m: the size that turns all eight units of the size code on (the largest object)
+
+
+@dataclass
+class LearnerConfig:
+    """What every learner's node has (each learner's schema adds its own keys)."""
+    name: str = MISSING
+    seed_offset: int = 0  # the learner's random numbers come from a generator seeded with run seed + seed_offset
+    input: InputCodeConfig = field(default_factory=InputCodeConfig)  # the code x it proposes from
+
+
+@dataclass
+class ActorCriticConfig(LearnerConfig):
     """The paper's actor-critic (Section 2.2, Appendix 7.2)."""
     name: str = "actor_critic"
     eta_actor: float = 0.1  # η_A, Eq 8 (> 0)
@@ -214,25 +228,22 @@ class ActorCriticConfig:
     bias: bool = False  # the paper's Eq 2 has no bias input; true appends a constant 1 to x
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     init: InitConfig = field(default_factory=InitConfig)
-    seed_offset: int = 0  # the learner's PCG64 stream is seeded with run seed + seed_offset
 
 
 @dataclass
-class CmaEsConfig:
+class CmaEsConfig(LearnerConfig):
     """CMA-ES (the `cma` package) over the outputs y in [0, 1]."""
     name: str = "cma_es"
     x0: Any = 0.5  # the initial mean: one number for every output, or a list of n_outputs, in [0, 1]
     sigma0: float = 0.25  # the initial step size σ (> 0), about a quarter of the [0, 1] range
     popsize: Any = None  # candidates per generation, an integer ≥ 2 (the learner checks it); None: cma's 4 + floor(3 ln n)
-    seed_offset: int = 0  # cma's N(0, 1) numbers come from a private RandomState seeded with run seed + this
     options: dict[str, Any] = field(default_factory=dict)  # further cma.CMAOptions (not those the learner sets)
 
 
 @dataclass
-class RandomSearchConfig:
+class RandomSearchConfig(LearnerConfig):
     """Pure random search: y ~ U[0, 1]^n every trial."""
     name: str = "random_search"
-    seed_offset: int = 0  # the learner's PCG64 stream is seeded with run seed + seed_offset
 
 
 LEARNER_SCHEMAS: dict[str, type] = {"actor_critic": ActorCriticConfig, "cma_es": CmaEsConfig,
@@ -287,9 +298,11 @@ def register_configs() -> None:
 
 
 def with_defaults(cfg) -> Any:
-    """A (saved) run config on the schema: keys it lacks take their defaults, the learner's too,
-    so an older run can still be rebuilt (e.g. to render it) and every key reads the same way."""
-    full = OmegaConf.merge(OmegaConf.structured(RunConfig), cfg)
+    """A (saved) run config on the schema: keys it lacks take their defaults, the learner's too, and
+    keys an earlier schema had elsewhere are at today's place (cpg_lab/config/upgrade.py), so an older
+    run can still be rebuilt (e.g. to render it) and every key reads the same way."""
+    saved = OmegaConf.to_container(cfg, resolve=False) if OmegaConf.is_config(cfg) else cfg
+    full = OmegaConf.merge(OmegaConf.structured(RunConfig), upgraded(saved))
     if OmegaConf.select(full, "learner.name", default=None) in LEARNER_SCHEMAS:
         full.learner = OmegaConf.merge(OmegaConf.structured(learner_schema(full.learner)), full.learner)
     return full

@@ -22,7 +22,7 @@ def thermometer_units_on(size: float, max_size: float, units: int = SIZE_UNITS) 
     max_size = 0.036 m: 0.028 → 6, 0.032 → 7, 0.036 → 8 units (ceil would merge the last two).
     """
     if not (max_size > 0):
-        raise ValueError(f"input.max_size must be > 0, got {max_size}")
+        raise ValueError(f"learner.input.max_size must be > 0, got {max_size}")
     if not (size >= 0 and math.isfinite(size)):
         raise ValueError(f"object size must be finite and >= 0, got {size}")
     return int(min(units, max(0, math.floor(size / max_size * units + 0.5))))
