@@ -24,6 +24,7 @@ from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.base import build_learner
 from cpg_lab.learners.input_code import input_code
 from cpg_lab.records import DOF_SLOTS
+from cpg_lab.sim.client import closed_on_failure
 from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.objects import validate_object
 from cpg_lab.sim.engines import make_simulation
@@ -114,7 +115,10 @@ class Experiment:
                                          int(cfg.trials), int(cfg.seed))
         except ValueError as err:
             raise ConfigError(str(err)) from None
-        self.sims = {name: make_simulation(self._with_object(o)) for name, o in objects.items()}
+        self.sims = {}
+        with closed_on_failure(self):  # an object that fails to build: those built before it are closed
+            for name, o in objects.items():
+                self.sims[name] = make_simulation(self._with_object(o))
         self.curriculum = len(objects) > 1
         # Draws the training object per trial; never used (so no numbers change) with one object.
         self.rng = np.random.default_rng([int(cfg.seed), 0xB1EC7])

@@ -1,4 +1,5 @@
-"""One object owns one PyBullet client: no global client state anywhere in the project."""
+"""One object owns one PyBullet client: no global client state anywhere in the project, and no client
+left connected — its owner closes it on every path, a failed build included (closed_on_failure)."""
 from __future__ import annotations
 
 import contextlib
@@ -42,3 +43,14 @@ def make_client(physics_dt: float, gravity, solver_iterations: int) -> BulletCli
     client.setPhysicsEngineParameter(fixedTimeStep=physics_dt, numSubSteps=0,
                                      numSolverIterations=solver_iterations, deterministicOverlappingPairs=1)
     return client
+
+
+@contextlib.contextmanager
+def closed_on_failure(owner):
+    """`with closed_on_failure(self):` around the rest of a build that has made something to close:
+    if the build fails, `owner.close()` closes what it made so far, and the error goes on."""
+    try:
+        yield
+    except BaseException:
+        owner.close()
+        raise

@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 from cpg_lab.config.errors import ConfigError
+from cpg_lab.sim.client import closed_on_failure
 from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.objects import object_mass_and_inertia, validate_object
 from cpg_lab.sim.simulation import Simulation, TrialRecord, trial_input
@@ -94,18 +95,19 @@ class MujocoSimulation:
         validate_object(cfg.object)
         self.cfg = cfg
         self.scene = Simulation(pybullet_scene_config(cfg))  # validates hand, object and placement
-        self.hand, self.object = self.scene.hand, self.scene.object
-        self.steps = int(cfg.task.steps)
-        self.substeps = int(round(ctrl.control_dt / dt))
-        self.physics_dt = float(dt)
-        self.max_velocity = float(ctrl.max_joint_velocity)
-        self.max_excursion = math.radians(ctrl.max_range_excursion_deg)
-        self.kp = np.array([d.kp for d in self.hand.dofs]) * ctrl.gain_scale
-        self.kd = np.array([d.kd for d in self.hand.dofs]) * ctrl.gain_scale
-        self.spec = self._spec()
-        self.model = self._compile()
-        self.data = mujoco.MjData(self.model)
-        self._index()
+        with closed_on_failure(self):  # the scene's client is made: it is closed if the rest fails
+            self.hand, self.object = self.scene.hand, self.scene.object
+            self.steps = int(cfg.task.steps)
+            self.substeps = int(round(ctrl.control_dt / dt))
+            self.physics_dt = float(dt)
+            self.max_velocity = float(ctrl.max_joint_velocity)
+            self.max_excursion = math.radians(ctrl.max_range_excursion_deg)
+            self.kp = np.array([d.kp for d in self.hand.dofs]) * ctrl.gain_scale
+            self.kd = np.array([d.kd for d in self.hand.dofs]) * ctrl.gain_scale
+            self.spec = self._spec()
+            self.model = self._compile()
+            self.data = mujoco.MjData(self.model)
+            self._index()
         self.reset()
 
     # -- the model ----------------------------------------------------------------------------

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cpg_lab.config.errors import ConfigError
-from cpg_lab.sim.client import make_client
+from cpg_lab.sim.client import closed_on_failure, make_client
 from cpg_lab.sim.controller import pd_torque
 from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.hand import DOF_SLOTS, Hand
@@ -91,42 +91,43 @@ class Simulation:
         self.max_velocity = float(ctrl.max_joint_velocity)
         self.max_excursion = math.radians(ctrl.max_range_excursion_deg)
         self.client = c = make_client(self.physics_dt, list(ctrl.gravity), int(ctrl.solver_iterations))
-        self.hand = hand = Hand(c, hand_cfg)
-        body = hand.body
-        for link in range(-1, c.getNumJoints(body)):
-            c.changeDynamics(body, link, lateralFriction=float(hand_cfg.friction), linearDamping=0,
-                             angularDamping=0, jointDamping=0)
-        for j in hand.behind_joints:  # armature: a reflected motor inertia on every link behind a joint (docs/physics.md)
-            inertia = np.asarray(c.getDynamicsInfo(body, j)[2]) * ctrl.armature_factor
-            c.changeDynamics(body, j, localInertiaDiagonal=inertia.tolist())
-        slaves = [s for s, _, _ in hand.couplings]
-        c.setJointMotorControlArray(body, hand.dof_joints + slaves, c.VELOCITY_CONTROL,
-                                    forces=[0.0] * (len(hand.dof_joints) + len(slaves)))
-        if hand.held:
-            c.setJointMotorControlArray(body, hand.held, c.POSITION_CONTROL,
-                                        targetPositions=[hand.start[j] for j in hand.held],
-                                        forces=[HOLD_FORCE] * len(hand.held))
-        for slave, master, ratio in hand.couplings:
-            axis = c.getJointInfo(body, slave)[13]
-            cid = c.createConstraint(body, master, body, slave, c.JOINT_GEAR, list(axis), [0, 0, 0], [0, 0, 0])
-            c.changeConstraint(cid, gearRatio=-1.0 / ratio, maxForce=HOLD_FORCE, erp=GEAR_ERP)
-        scale = float(hand_cfg.scale)
-        position = np.asarray(hand_cfg.object_anchor) * scale + \
-            np.asarray(hand_cfg.object_offset) * object_radius(cfg.object)
-        self.object = HingedObject(c, cfg.object, position, self.physics_dt)
-        self.reward_divisor = reward_divisor(str(cfg.task.reward_unit), self.steps * ctrl.control_dt)
-        for link in hand.unreachable:  # Bullet never tests these pairs (hand.unreachable_links)
-            c.setCollisionFilterPair(body, self.object.body, link, 0, enableCollision=0)
-        self.kp = np.array([d.kp for d in hand.dofs]) * ctrl.gain_scale
-        self.kd = np.array([d.kd for d in hand.dofs]) * ctrl.gain_scale
-        self.gravity_compensation = bool(ctrl.gravity_compensation)
-        self._movable_pos = {j: k for k, j in enumerate(hand.movable)}
-        self._dof_in_movable = [self._movable_pos[j] for j in hand.dof_joints]
-        self._zeros = [0.0] * len(hand.movable)
-        self._set_start_pose()
-        self._check_clearance()
-        self._start_state = c.saveState()
-        self._painted = False
+        with closed_on_failure(self):  # the client is made: it is closed if the rest fails
+            self.hand = hand = Hand(c, hand_cfg)
+            body = hand.body
+            for link in range(-1, c.getNumJoints(body)):
+                c.changeDynamics(body, link, lateralFriction=float(hand_cfg.friction), linearDamping=0,
+                                 angularDamping=0, jointDamping=0)
+            for j in hand.behind_joints:  # armature: a reflected motor inertia behind each joint (docs/physics.md)
+                inertia = np.asarray(c.getDynamicsInfo(body, j)[2]) * ctrl.armature_factor
+                c.changeDynamics(body, j, localInertiaDiagonal=inertia.tolist())
+            slaves = [s for s, _, _ in hand.couplings]
+            c.setJointMotorControlArray(body, hand.dof_joints + slaves, c.VELOCITY_CONTROL,
+                                        forces=[0.0] * (len(hand.dof_joints) + len(slaves)))
+            if hand.held:
+                c.setJointMotorControlArray(body, hand.held, c.POSITION_CONTROL,
+                                            targetPositions=[hand.start[j] for j in hand.held],
+                                            forces=[HOLD_FORCE] * len(hand.held))
+            for slave, master, ratio in hand.couplings:
+                axis = c.getJointInfo(body, slave)[13]
+                cid = c.createConstraint(body, master, body, slave, c.JOINT_GEAR, list(axis), [0, 0, 0], [0, 0, 0])
+                c.changeConstraint(cid, gearRatio=-1.0 / ratio, maxForce=HOLD_FORCE, erp=GEAR_ERP)
+            scale = float(hand_cfg.scale)
+            position = np.asarray(hand_cfg.object_anchor) * scale + \
+                np.asarray(hand_cfg.object_offset) * object_radius(cfg.object)
+            self.object = HingedObject(c, cfg.object, position, self.physics_dt)
+            self.reward_divisor = reward_divisor(str(cfg.task.reward_unit), self.steps * ctrl.control_dt)
+            for link in hand.unreachable:  # Bullet never tests these pairs (hand.unreachable_links)
+                c.setCollisionFilterPair(body, self.object.body, link, 0, enableCollision=0)
+            self.kp = np.array([d.kp for d in hand.dofs]) * ctrl.gain_scale
+            self.kd = np.array([d.kd for d in hand.dofs]) * ctrl.gain_scale
+            self.gravity_compensation = bool(ctrl.gravity_compensation)
+            self._movable_pos = {j: k for k, j in enumerate(hand.movable)}
+            self._dof_in_movable = [self._movable_pos[j] for j in hand.dof_joints]
+            self._zeros = [0.0] * len(hand.movable)
+            self._set_start_pose()
+            self._check_clearance()
+            self._start_state = c.saveState()
+            self._painted = False
 
     def _check_clearance(self) -> None:
         c = self.client
