@@ -121,6 +121,7 @@ def hash_seed_unlike_this_process() -> str:
     raise AssertionError("no PYTHONHASHSEED found that differs from this process's")
 
 
+@pytest.mark.slow  # another Python process
 @pytest.mark.parametrize("stop_at", [57])
 def test_a_snapshot_from_another_python_process_resumes_mid_population_bit_for_bit(stop_at):
     """cma keys the candidates it sent by hash() of their bytes, which differs between processes:

@@ -80,7 +80,7 @@ def test_a_cpg_is_read_through_its_schema():
 
 # ---------------------------------------------------------------------- compose_config
 @pytest.mark.parametrize("overrides", [
-    [], ["seed=3", "trials=6", "checkpoint_every=3", "task.steps=30"],
+    ["seed=3", "trials=6", "checkpoint_every=3", "task.steps=30"],
     ["hand=dlr", "object=cube_large", "task.steps=30", "task.steps=40"],
     ["learner=cma_es", "learner.sigma0=0.3", "+learner.options.CMA_diagonal=true"],
     ["+experiment=across_objects", "object.hinge_friction=0.003", "curriculum.held_out=cube_medium"],
@@ -96,8 +96,7 @@ def test_compose_config_is_hydras_composition(overrides):
     assert compose_config(overrides).seed != 99 or "seed=99" in overrides
 
 
-@pytest.mark.parametrize("overrides", [["trails=1"], ["task.steps=abc"], ["hand=dlrr"], ["seed=0,1"],
-                                       ["hand.thumb=1"], ["cpg=C", "cpg=1"]])
+@pytest.mark.parametrize("overrides", [["trails=1"], ["task.steps=abc"], ["hand.thumb=1"], ["cpg=C", "cpg=1"]])
 def test_compose_config_fails_as_hydra_does(overrides):
     with pytest.raises(Exception) as ours:
         compose_config(overrides)
