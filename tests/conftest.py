@@ -51,3 +51,20 @@ def smoke(tmp_path_factory):
         cfg.write_text(cfg.read_text().replace("seed: 1", "seed: 2"))
     (sweep / "cpg=H,object=cube_large,seed=2" / "result.json").unlink()
     return sweep
+
+
+def at_trial(monkeypatch, number: int, action) -> None:
+    """`action()` runs as trial `number` of a run starts (cpg_lab.app.experiment.Experiment.trial), and the
+    trial then runs unless `action` raises: an interruption at a known trial. `monkeypatch.undo()` ends it."""
+    from cpg_lab.app.experiment import Experiment
+    real_trial = Experiment.trial
+
+    def trial(self, t):
+        if t == number:
+            action()
+        return real_trial(self, t)
+    monkeypatch.setattr(Experiment, "trial", trial)
+
+
+def interrupt() -> None:
+    raise KeyboardInterrupt

@@ -17,12 +17,16 @@ from cpg_lab import records
 from cpg_lab.app.lock import RunLock
 from cpg_lab.app.outputs import RunFolder, atomic_write_bytes
 from cpg_lab.app.stops import RunStopped, StopSignals, signal_name
-from cpg_lab.config.errors import ConfigError, PhysicsDiverged
+from cpg_lab.app.trials import Trials
+from cpg_lab.config.errors import ConfigError
 from cpg_lab.config.schema import check_keys, typed_learner
+from cpg_lab.config.upgrade import upgraded
 from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.base import build_learner
 from cpg_lab.learners.input_code import input_code
 from cpg_lab.records import DOF_SLOTS
+from cpg_lab.sim.client import closed_on_failure
+from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.objects import validate_object
 from cpg_lab.sim.engines import make_simulation
 
@@ -45,11 +49,6 @@ def identity(cfg: DictConfig) -> str:
     return _canonical(plain)
 
 
-def same_identity(saved: str, now: str) -> bool:
-    """Whether an identity written by a run (perhaps with the null keys of older versions) is `now`'s."""
-    return saved == now or _canonical(yaml.safe_load(saved)) == now
-
-
 def _canonical(plain: dict) -> str:
     return OmegaConf.to_yaml(OmegaConf.create(_without_nulls(plain)), sort_keys=True)
 
@@ -58,6 +57,19 @@ def _without_nulls(node):
     if isinstance(node, dict):
         return {k: _without_nulls(v) for k, v in node.items() if v is not None}
     return node
+
+
+def same_identity(saved: str, me: str) -> bool:
+    """Whether a kept identity (a checkpoint's, run_config/identity.yaml) is `me`, today's, once read on
+    today's schema (cpg_lab/config/upgrade.py: a key that moved decides the same numbers; a null key,
+    written by older versions, is the default it names)."""
+    if saved == me:
+        return True
+    try:
+        plain = OmegaConf.to_container(OmegaConf.create(saved))
+    except Exception:  # noqa: BLE001 - not a config: not this one
+        return False
+    return isinstance(plain, dict) and _canonical(upgraded(plain)) == me
 
 
 def validate_run(cfg: DictConfig) -> None:
@@ -116,13 +128,16 @@ class Experiment:
             validate_object(obj)
         try:
             self.network = CPGNetwork.from_config(cfg.cpg, DOF_SLOTS)
-            self.codes = {name: input_code(float(o.size), str(o.shape), float(cfg.task.max_size))
-                          for name, o in objects.items()}
+            max_size = float(typed_learner(cfg.learner).input.max_size)
+            self.codes = {name: input_code(float(o.size), str(o.shape), max_size) for name, o in objects.items()}
             self.learner = build_learner(cfg.learner, self.network.n_outputs, len(self.codes[self.train[0]]),
                                          int(cfg.trials), int(cfg.seed))
         except ValueError as err:
             raise ConfigError(str(err)) from None
-        self.sims = {name: make_simulation(self._with_object(o)) for name, o in objects.items()}
+        self.sims = {}
+        with closed_on_failure(self):  # an object that fails to build: those built before it are closed
+            for name, o in objects.items():
+                self.sims[name] = make_simulation(self._with_object(o))
         self.curriculum = len(objects) > 1
         # Draws the training object per trial; never used (so no numbers change) with one object.
         self.rng = np.random.default_rng([int(cfg.seed), 0xB1EC7])
@@ -147,11 +162,12 @@ class Experiment:
         if not math.isfinite(reward):
             raise ConfigError(f"trial {trial}: the physics returned a non-finite reward ({reward})")
         info = self.learner.tell(reward)
-        row = {"trial": trial, "object": name, "reward": reward, "rotation": record.rotation,
-               "td": info.get("td", math.nan), "evaluation": info.get("evaluation", math.nan), "noise": noise}
+        row = {records.TRIAL: trial, records.TRIAL_OBJECT: name, records.REWARD: reward,
+               records.ROTATION: record.rotation, records.TD: info.get("td", math.nan),
+               records.EVALUATION: info.get("evaluation", math.nan), records.NOISE: noise}
         row.update(self.network.decode(y))
         row.update(record.contact_fractions())
-        row["reward_eval"] = math.nan
+        row[records.REWARD_EVAL] = math.nan
         return row
 
     def rollout(self, name: str) -> tuple[float, dict, np.ndarray]:
@@ -232,8 +248,8 @@ def _run_owned(cfg: DictConfig, folder: RunFolder) -> dict:
     run_dir = folder.path
     me = identity(cfg)
     if folder.finished and not cfg.overwrite:
-        saved = folder.restore_first_config()
-        if saved is not None and not same_identity(saved, me):
+        kept = folder.restore_first_config()
+        if kept is not None and not same_identity(kept, me):
             log.warning("%s was finished under another config than this command composes now (a default "
                         "changed?): skipped, and its .hydra/ put back as it was run; overwrite=true re-runs "
                         "it under today's config", run_dir)
@@ -258,12 +274,12 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
     run_dir = folder.path
     trials = int(cfg.trials)
     rollout_at = {t % trials for t in cfg.rollout_trials}
-    rows: list[dict] = []
+    done_trials = Trials()
     start = 0
     evals: dict[int, float] = {}
     state = None
     if checkpoint is not None:
-        state, rows = checkpoint
+        state, done_trials = checkpoint[0], Trials(records.upgraded_trials(checkpoint[1]))
         try:
             exp.load_state_dict(state["experiment"])
         except (KeyError, TypeError, ValueError) as err:
@@ -278,7 +294,7 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
 
     def checkpoint_at(done: int) -> None:
         """trials.parquet, then checkpoint.npz holding the same rows (each written atomically)."""
-        rows_parquet = folder.write_trials(rows)
+        rows_parquet = folder.write_trials(done_trials.frame())
         folder.save_checkpoint({"next_trial": done, "experiment": exp.state_dict(),
                                 "evals": _evals_to_plain(evals), "config": me,
                                 "wall_time_s": wall_before + time.perf_counter() - t0}, rows_parquet)
@@ -286,15 +302,16 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
     with StopSignals() as stop:
         for trial in range(start, trials):
             try:
-                rows.append(exp.trial(trial))
+                row = exp.trial(trial)
                 if trial in rollout_at or trial == trials - 1 or (cfg.eval_every and (trial + 1) % cfg.eval_every == 0):
-                    evals[trial] = exp.evaluate(trial, rows[-1], folder if trial in rollout_at else None)
+                    evals[trial] = exp.evaluate(trial, row, folder if trial in rollout_at else None)
             except PhysicsDiverged as err:   # which trial: the last checkpoint is before it (resuming repeats it)
                 stopped = PhysicsDiverged(f"trial {trial}: {err}")
                 folder.write_failure(str(stopped))
                 raise stopped from err
+            done_trials.append(row)
             done = trial + 1
-            recent = float(np.mean([r["reward"] for r in rows[-50:]]))
+            recent = float(np.mean(done_trials.recent_rewards(50)))
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix(reward=f"{recent:.2f}")
@@ -319,8 +336,8 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
     n_final = records.final_trials(trials, cfg.final_fraction)
     result = {
         "schema_version": records.SCHEMA_VERSION,
-        "final_reward": records.final_reward([r["reward"] for r in rows], cfg.final_fraction),
-        "final_reward_eval": rows[-1]["reward_eval"],
+        "final_reward": records.final_reward(done_trials.frame()[records.REWARD].to_numpy(), cfg.final_fraction),
+        "final_reward_eval": done_trials.last(records.REWARD_EVAL),
         "final_reward_eval_by_object": evals[trials - 1],
         "trained_on": exp.train, "held_out": cfg.curriculum.held_out,
         "final_trials": n_final,
