@@ -160,6 +160,22 @@ def test_a_snapshot_naming_another_function_is_refused():
         restore(build()._new_es(0), saved, own=(PrivateRandn,))
 
 
+@pytest.mark.parametrize("damage", ["a reference past the end", "attributes not a mapping", "no class"])
+def test_a_damaged_snapshot_is_refused_as_a_value_error(damage):
+    learner = build()
+    play(learner, 30)
+    state = learner.state_dict()
+    snap = state["optimisers"][0]["snapshot"]
+    if damage == "a reference past the end":
+        snap["attrs"]["sp0"] = {"ref": 10**6}
+    elif damage == "attributes not a mapping":
+        snap["attrs"]["best"]["attrs"] = [1, 2]
+    else:
+        del snap["attrs"]["best"]["object"]
+    with pytest.raises(ValueError, match="CMA-ES optimiser 0"):
+        build().load_state_dict(state)
+
+
 def test_a_snapshot_that_does_not_match_its_check_is_refused():
     learner = build()
     play(learner, 30)

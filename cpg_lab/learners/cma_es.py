@@ -262,7 +262,12 @@ class CMAES:
         opt = _Optimiser(self._new_es(k))
         told = np.asarray(saved["told"], dtype=float).reshape(-1, opt.popsize)
         if saved.get("snapshot") is not None and cma_version == self._cma.__version__:
-            restore(opt.es, saved["snapshot"], own=_OWN_CLASSES)
+            try:
+                restore(opt.es, saved["snapshot"], own=_OWN_CLASSES)
+            except ValueError as err:
+                raise ValueError(f"CMA-ES optimiser {k}: {err}") from None
+            except (AttributeError, IndexError, KeyError, TypeError) as err:
+                raise ValueError(f"CMA-ES optimiser {k}: its snapshot is damaged ({type(err).__name__})") from None
             opt.history = told.tolist()
             if saved["served"]:
                 opt.population = [np.array(c, dtype=float) for c in saved["population"]]

@@ -171,7 +171,10 @@ class _Loader:
             self.memo.append(out)
             out.extend(self.value(x) for x in node)
             return out
-        (kind,) = [k for k in ("ref", "fresh", "tuple", "dict", "random_state", "object", "callable") if k in node]
+        kinds = [k for k in ("ref", "fresh", "tuple", "dict", "random_state", "object", "callable") if k in node]
+        if len(kinds) != 1:
+            raise ValueError(f"a damaged snapshot: a node with the keys {sorted(node)}")
+        kind = kinds[0]
         if kind == "ref":
             return self.memo[node["ref"]]
         if kind == "fresh":
