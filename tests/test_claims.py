@@ -114,11 +114,12 @@ def test_a_check_is_only_asked_where_its_cells_were_run():
 
 @pytest.fixture(scope="module")
 def ablation_runs(tmp_path_factory):
-    """Both hands × 2 objects × S, C, H × 2 seeds, at two hinge dampings: damped, every reward ÷ 4
-    and CPG-H's × 3 (so that H wins there); CPG-H's seeds end on gate mixtures far apart."""
+    """Both hands × 2 objects × S, C, H × 2 seeds, at two hinge dampings (0, and 1e-4 N·m·s/rad, which
+    every object carries at both hands' steps): damped, every reward ÷ 4 and CPG-H's × 3 (so that H wins
+    there); CPG-H's seeds end on gate mixtures far apart."""
     root = tmp_path_factory.mktemp("claims")
     job = 0
-    for damping in (0.0, 1e-3):
+    for damping in (0.0, 1e-4):
         for hand in ("icub", "dlr"):
             for shape in ("sphere", "cube"):
                 for cpg in ("S", "C", "H"):
@@ -142,9 +143,9 @@ def ablation_runs(tmp_path_factory):
 def test_draw_all_writes_the_claims_per_ablation_level(ablation_runs, tmp_path):
     done = analysis.draw_all(ablation_runs, tmp_path, window=1, gif=False, details=False, quiet=True)
     c = done["claims"]["data"]
-    assert set(c["hinge_damping"]) == {0.0, 1e-3}
+    assert set(c["hinge_damping"]) == {0.0, 1e-4}
     free = c[c["hinge_damping"] == 0.0].set_index("check")
-    damped = c[c["hinge_damping"] == 1e-3].set_index("check")
+    damped = c[c["hinge_damping"] == 1e-4].set_index("check")
     one = "iCub > DLR, each hand's best CPG per object"
     assert (free.loc[one, "holds"], free.loc[one, "of"]) == (2, 2) and free.loc[one, "detail"] == "ratio 2.00–2.00×"
     for hand in ("iCub", "DLR/HIT II"):
