@@ -12,7 +12,8 @@
 # Across machines: finished runs committed as small copies under REF/<experiment>/ are first restored
 # into OUTPUT_DIR/multirun/ (where no run folder is yet), so that their sweep skips them; after each sweep
 # its finished runs are copied small into REF (python -m analysis.downsample) — commit REF before the
-# machine goes.
+# machine goes. Going in the middle of a sweep, keep what has finished with
+#   python -m analysis.downsample OUTPUT_DIR/multirun/<experiment> --to REF     (unfinished runs are not copied)
 set -uo pipefail
 cd "$(dirname "$0")/.."
 [ $# -ge 2 ] || { echo "usage: scripts/sweep.sh REF EXPERIMENT... (e.g. analysis/reference/paper_grid paper_dlr)" >&2; exit 2; }
