@@ -105,36 +105,22 @@ def contacts_with(sim, engine, wall) -> list[tuple[str, np.ndarray, np.ndarray, 
     return out
 
 
-def spin(sim, engine, omega: float, seconds: float) -> tuple[float, float]:
-    """The object spun at `omega` with the hand at rest: (angle, angular velocity) `seconds` later."""
+def hinge_alone(sim, engine, seconds: float, omega: float = 0.0, torque: float = 0.0) -> tuple[float, float]:
+    """The hand at rest, the object started at `omega` and held under a constant `torque` about its
+    hinge: (angle, angular velocity) `seconds` later."""
     sim.reset()
     n = int(round(seconds / sim.physics_dt))
     if engine == "pybullet":
         c, obj = sim.client, sim.object
         c.resetJointState(obj.body, 0, 0.0, omega)
         for _ in range(n):
+            if torque:
+                c.applyExternalTorque(obj.body, 0, [0.0, 0.0, torque], c.WORLD_FRAME)
             c.stepSimulation()
         return obj.angle(), c.getJointState(obj.body, 0)[1]
     m, d = sim.model, sim.data
     hinge = m.joint("hinge")
     d.qvel[hinge.dofadr[0]] = omega
-    mujoco.mj_step(m, d, n)
-    return float(d.qpos[hinge.qposadr[0]]), float(d.qvel[hinge.dofadr[0]])
-
-
-def push(sim, engine, torque: float, seconds: float) -> tuple[float, float]:
-    """The object at rest, a constant torque about its hinge, the hand at rest: (angle, angular velocity)
-    `seconds` later."""
-    sim.reset()
-    n = int(round(seconds / sim.physics_dt))
-    if engine == "pybullet":
-        c, obj = sim.client, sim.object
-        for _ in range(n):
-            c.applyExternalTorque(obj.body, 0, [0.0, 0.0, torque], c.WORLD_FRAME)
-            c.stepSimulation()
-        return obj.angle(), c.getJointState(obj.body, 0)[1]
-    m, d = sim.model, sim.data
-    hinge = m.joint("hinge")
     d.qfrc_applied[hinge.dofadr[0]] = torque
     mujoco.mj_step(m, d, n)
     return float(d.qpos[hinge.qposadr[0]]), float(d.qvel[hinge.dofadr[0]])
@@ -317,7 +303,7 @@ def hinge_inertia(sim) -> float:
 @pytest.mark.parametrize("engine", ENGINES)
 def test_a_free_hinge_keeps_spinning_past_two_pi(make, engine):
     sim = make(engine, FAR, "object.hinge_friction=0")
-    angle, velocity = spin(sim, engine, 5.0, 3.0)
+    angle, velocity = hinge_alone(sim, engine, 3.0, omega=5.0)
     assert velocity == pytest.approx(5.0, rel=1e-3)
     assert angle == pytest.approx(15.0, rel=1e-2)  # unwrapped: 15 rad, not 15 − 2·2π
 
@@ -328,7 +314,7 @@ def test_a_damped_hinge_decays_exponentially(make, engine):
     b = 1.0e-5
     sim = make(engine, FAR, "object.hinge_friction=0", f"object.hinge_damping={b}")
     inertia = hinge_inertia(sim)
-    angle, velocity = spin(sim, engine, 5.0, 2.0)
+    angle, velocity = hinge_alone(sim, engine, 2.0, omega=5.0)
     decay = math.exp(-b * 2.0 / inertia)
     print(f"{engine}: ω {velocity:.4f} rad/s (law {5 * decay:.4f}), angle {angle:.4f} rad "
           f"(law {5 * inertia / b * (1 - decay):.4f})")
@@ -342,11 +328,11 @@ def test_a_hinge_with_coulomb_friction_decelerates_uniformly_then_stops(make, en
     tau = 2.0e-5
     sim = make(engine, FAR, f"object.hinge_friction={tau}")
     inertia = hinge_inertia(sim)
-    _, velocity = spin(sim, engine, 5.0, 1.0)
+    _, velocity = hinge_alone(sim, engine, 1.0, omega=5.0)
     print(f"{engine}: ω(1 s) {velocity:.4f} rad/s (law {5 - tau / inertia:.4f}), stops at {5 * inertia / tau:.2f} s")
     assert velocity == pytest.approx(5.0 - tau * 1.0 / inertia, rel=0.02)
     stop = 5.0 * inertia / tau
-    angle_late, velocity_late = spin(sim, engine, 5.0, stop + 0.5)
+    angle_late, velocity_late = hinge_alone(sim, engine, stop + 0.5, omega=5.0)
     assert abs(velocity_late) < 0.02
     assert angle_late == pytest.approx(5.0 * stop / 2, rel=0.02)  # the area under ω(t)
 
@@ -360,7 +346,8 @@ def test_a_hinge_with_coulomb_friction_holds_below_its_bound(make, engine, hand,
     under 0.01 rad / 3 s at its end, at the hand's physics step; twice the bound turns it (the push
     reaches the hinge)."""
     sim = make(engine, FAR, f"hand={hand}", f"object={obj}", "object.hinge_friction=0.01")
-    (held, omega), (pushed, _) = push(sim, engine, 0.005, 3.0), push(sim, engine, 0.02, 0.1)
+    held, omega = hinge_alone(sim, engine, 3.0, torque=0.005)
+    pushed, _ = hinge_alone(sim, engine, 0.1, torque=0.02)
     print(f"{engine} {hand} {obj}: {held:.2e} rad and {omega:.2e} rad/s after 3 s under half the bound, "
           f"{pushed:.2f} rad in 0.1 s under twice it")
     assert pushed > 0.1
