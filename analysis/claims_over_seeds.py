@@ -444,18 +444,40 @@ def _interval(e, lo, hi) -> str:
     return n(e) + (f" [{n(lo)}, {n(hi)}]" if np.isfinite(lo) else "")
 
 
+def _count(r) -> str:
+    return "—" if pd.isna(r.count) else f"{r.count} [{r.count_lo}, {r.count_hi}] of {r.units - r.too_few}"
+
+
+def side_by_side(checks: pd.DataFrame, keys: list[str]) -> list[str]:
+    """Markdown lines: one row per check, one column per level of ``keys`` (e.g. PyBullet | MuJoCo),
+    each cell the check's verdict and its count [interval] of units; a check a level lacks is '—'."""
+    groups = split_groups(checks, keys)
+    labels = [split_label(lv, keys) for lv, _ in groups]
+    order = list(dict.fromkeys(zip(checks["claim"], checks["check"])))
+    lines = ["| # | check | " + " | ".join(labels) + " |", "|---|---|" + "---|" * len(labels)]
+    for claim, check in order:
+        cells = []
+        for _lv, g in groups:
+            r = g[(g["claim"] == claim) & (g["check"] == check)]
+            cells.append("—" if r.empty else f"**{r.iloc[0]['verdict']}** {_count(next(r.itertuples()))}")
+        lines.append(f"| {claim} | {check} | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
 def to_markdown(c: SeedClaims, left_out: str = "") -> str:
-    """The claims table per ablation level, then each check's units; ``left_out``: a closing line on the
-    runs not counted (hinge_stability.left_out_note)."""
+    """The claims table per ablation level (first side by side where there are levels), then each
+    check's units; ``left_out``: a closing line on the runs not counted (hinge_stability.left_out_note)."""
     lines = []
     keys = varying_split_keys(c.checks)
+    if keys:
+        lines += [f"### The checks at each level of {', '.join(keys)}", "", *side_by_side(c.checks, keys)]
     for levels, checks in (split_groups(c.checks, keys) if keys else [({}, c.checks)]):
         if keys:
             lines += [f"### {split_label(levels, keys)}", ""]
         lines += [f"| # | check | verdict | units with estimate > 0 [{CONFIDENCE:.0%}] | bar | units held / not held / "
                   "undecided / too few seeds |", "|---|---|---|---|---|---|"]
         for r in checks.itertuples():
-            count = "—" if pd.isna(r.count) else f"{r.count} [{r.count_lo}, {r.count_hi}] of {r.units - r.too_few}"
+            count = _count(r)
             bar = "—" if pd.isna(r.bar) else f"{r.bar} ({r.bar_from})"
             lines.append(f"| {r.claim} | {r.check} | **{r.verdict}** | {count} | {bar} | "
                          f"{r.held} / {r.not_held} / {r.undecided} / {r.too_few} |")

@@ -21,7 +21,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from cpg_lab import records
 from cpg_lab.app.outputs import FIRST_HYDRA, HYDRA, IDENTITY, ROLLOUTS
-from cpg_lab.config.schema import CpgConfig, HandConfig, ObjectConfig, ThumbConfig
+from cpg_lab.config.schema import CpgConfig, HandConfig, ObjectConfig, PhysicsConfig, TaskConfig, ThumbConfig
 from cpg_lab.records import DOF_SLOTS as SLOTS  # noqa: F401 - the analysis's name for them
 from cpg_lab.records import FINAL_FRACTION, ROWS_COLUMN, final_reward  # noqa: F401 - re-exported
 
@@ -32,13 +32,16 @@ SIZE_M = {"small": 0.028, "medium": 0.032, "large": 0.036}   # radius or cube ed
 KEYS = ("hand", "object", "shape", "size", "cpg", "learner", "seed")
 # Besides hand × object × CPG, what the final-reward table and the reward curves keep apart: runs of
 # another learner, hand size, thumb mode, hinge damping, initial phase or object friction (the
-# ablations of docs/reproduction.md) are never averaged together. The one place to add a key (with
+# ablations of docs/reproduction.md), another physics engine, hinge friction or reward unit (the
+# calibrated hinge against the free one, PyBullet against MuJoCo) are never averaged together. The one place to add a key (with
 # its default, the schema's, in SPLIT_DEFAULTS and its column in _read_run); ``split_groups`` orders
 # the levels (the default first), ``split_label`` names them.
-SPLIT_KEYS = ("learner", "hand_scale", "opposition", "hinge_damping", "initial_phase", "friction")
-SPLIT_DEFAULTS = {"hand_scale": HandConfig.scale, "opposition": ThumbConfig.opposition,
-                  "hinge_damping": ObjectConfig.hinge_damping, "initial_phase": CpgConfig.initial_phase,
-                  "friction": ObjectConfig.friction}
+SPLIT_KEYS = ("learner", "engine", "hinge_friction", "reward_unit", "hand_scale", "opposition", "hinge_damping",
+              "initial_phase", "friction")
+SPLIT_DEFAULTS = {"engine": PhysicsConfig.engine, "hinge_friction": ObjectConfig.hinge_friction,
+                  "reward_unit": TaskConfig.reward_unit, "hand_scale": HandConfig.scale,
+                  "opposition": ThumbConfig.opposition, "hinge_damping": ObjectConfig.hinge_damping,
+                  "initial_phase": CpgConfig.initial_phase, "friction": ObjectConfig.friction}
 LEARNER_ORDER = ("actor_critic", "cma_es", "random_search")
 CURRICULUM_OBJECT = "curriculum"   # the ``object`` key of a run trained across objects (+ ``held_out``)
 
@@ -178,8 +181,8 @@ def rows_at(df: pd.DataFrame | None, levels: dict) -> pd.DataFrame | None:
     return df[keep]
 
 
-SPLIT_NAMES = {"learner": "", "hand_scale": "scale", "hinge_damping": "hinge damping",
-               "initial_phase": "phases start"}   # a key's name in labels (the key itself if not here)
+SPLIT_NAMES = {"learner": "", "engine": "", "hinge_friction": "hinge friction", "reward_unit": "reward in",
+               "hand_scale": "scale", "hinge_damping": "hinge damping", "initial_phase": "phases start"}   # a key's name in labels (the key itself if not here)
 
 
 def split_label(levels: dict, keys=SPLIT_KEYS) -> str:
@@ -334,7 +337,10 @@ def _read_run(d: Path):
         "learner": str(_select(cfg, "learner.name", "unknown")),
         "seed": _select(cfg, "seed", None),
         "thumb_opposition": _select(cfg, "hand.thumb.opposition", None),
-        # the factorial's factors, from the config (its schema's defaults where a run lacks them)
+        # the split keys, from the config (its schema's defaults where a run lacks them)
+        "engine": str(_select(cfg, "physics.engine", None) or SPLIT_DEFAULTS["engine"]),
+        "hinge_friction": _as_float(_select(cfg, "object.hinge_friction", None), SPLIT_DEFAULTS["hinge_friction"]),
+        "reward_unit": str(_select(cfg, "task.reward_unit", None) or SPLIT_DEFAULTS["reward_unit"]),
         "hand_scale": _as_float(_select(cfg, "hand.scale", None), SPLIT_DEFAULTS["hand_scale"]),
         "opposition": str(_select(cfg, "hand.thumb.opposition", None) or SPLIT_DEFAULTS["opposition"]),
         "hinge_damping": _as_float(_select(cfg, "object.hinge_damping", None), SPLIT_DEFAULTS["hinge_damping"]),

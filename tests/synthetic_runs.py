@@ -128,7 +128,8 @@ def make_rollout(hand, shape, size, rng, steps=300, dt=0.01, nu=5.5) -> pd.DataF
 
 def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=0, n_trials=200,
               rollout_trials=None, finished=True, size_as="metres", learner="actor_critic",
-              extra_overrides=(), rng=None, hand_cfg=None, object_cfg=None, cpg_cfg=None, rewards=None,
+              extra_overrides=(), rng=None, hand_cfg=None, object_cfg=None, cpg_cfg=None, physics_cfg=None,
+              task_cfg=None, rewards=None,
               final_reward_eval=None,
               curriculum=None, held_out=None, eval_rewards=None, eval_every=0) -> Path:
     """Write one run folder; returns its path.
@@ -136,7 +137,8 @@ def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=
     ``hand_cfg``: optional dict merged into the saved ``hand`` config, e.g.
     ``{"scale": 1.62, "thumb": {"opposition": "fixed"}}`` (without it the config is as before);
     ``object_cfg`` and ``cpg_cfg`` likewise for ``object`` and ``cpg``, e.g. ``{"hinge_damping": 1e-3}``,
-    ``{"initial_phase": "locked"}``.
+    ``{"initial_phase": "locked"}``; ``physics_cfg`` and ``task_cfg`` add a ``physics`` and a ``task``
+    config, e.g. ``{"engine": "mujoco"}``, ``{"reward_unit": "turn"}``.
     ``rewards``: the per-trial rewards to write (length ``n_trials``) instead of the made-up curve.
     ``final_reward_eval``: a per-object run's noise-free reward at the last trial (result.json's
     ``final_reward_eval`` / ``final_reward_eval_by_object``; ``reward_eval`` on evaluation rows,
@@ -167,9 +169,10 @@ def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=
             n: {"name": n, "shape": n.split("_")[0], "size": SIZES_M[n.split("_")[1]]} for n in curriculum}}
         cfg["eval_every"] = eval_every
     cfg = OmegaConf.create(cfg)
-    for group, extra in (("hand", hand_cfg), ("object", object_cfg), ("cpg", cpg_cfg)):
+    for group, extra in (("hand", hand_cfg), ("object", object_cfg), ("cpg", cpg_cfg), ("physics", physics_cfg),
+                         ("task", task_cfg)):
         if extra:
-            cfg[group] = OmegaConf.merge(cfg[group], extra)
+            cfg[group] = OmegaConf.merge(cfg.get(group) or {}, extra)
     OmegaConf.save(cfg, run_dir / ".hydra" / "config.yaml")
     overrides = [f"hand={hand}", f"object={name}", f"cpg={cpg}", f"seed={seed}", f"trials={n_trials}",
                  *extra_overrides]

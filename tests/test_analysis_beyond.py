@@ -194,14 +194,19 @@ def test_scale_and_opposition_levels_are_kept_apart(tmp_path):
 @pytest.mark.parametrize("key, group, levels, label", [
     ("hinge_damping", "object", (None, 0.0, 1e-3, 1e-3), "hinge damping 0.001"),
     ("initial_phase", "cpg", (None, "zero", "locked", "locked"), "phases start locked"),
-    ("friction", "object", (None, 1.0, 0.3, 0.3), "friction 0.3")])
+    ("friction", "object", (None, 1.0, 0.3, 0.3), "friction 0.3"),
+    ("engine", "physics", (None, "pybullet", "mujoco", "mujoco"), "mujoco"),
+    ("hinge_friction", "object", (None, 0.0, 0.01, 0.01), "hinge friction 0.01"),
+    ("reward_unit", "task", (None, "rad", "turn", "turn"), "reward in turn")])
 def test_modelling_ablation_levels_are_kept_apart(tmp_path, key, group, levels, label):
-    """A modelling ablation (object.hinge_damping, cpg.initial_phase, object.friction) is never
-    averaged with the default runs; a config without the key is at the default level, and the
-    default's rows come first (friction: 1.0 before the lower 0.3)."""
+    """A modelling ablation (object.hinge_damping, cpg.initial_phase, object.friction), another engine
+    (physics.engine), hinge friction or reward unit is never averaged with the default runs; a config
+    without the key is at the schema's default level, and the default's rows come first (friction: 1.0
+    before the lower 0.3)."""
     for job, (level, reward) in enumerate(zip(levels, (10.0, 12.0, 2.0, 4.0))):
         syn.write_run(tmp_path / str(job), "dlr", "cube", "large", "C", job, 20, rollout_trials=[],
-                      **({} if level is None else {f"{group}_cfg": {key: level}}), rewards=np.full(20, reward))
+                      **({} if level is None else {f"{group}_cfg": {key: level}}),
+                      rewards=np.full(20, reward))
     r = analysis.load_runs(tmp_path, quiet=True)
     t = tables.final_reward_table(r)
     assert t[[key, "mean", "n"]].values.tolist() == [[levels[1], 11.0, 2], [levels[2], 3.0, 2]]

@@ -144,17 +144,18 @@ def rewards(hand, shape, cpg, seed) -> np.ndarray:
     return target(hand, shape, cpg, seed) * (1 - np.exp(-np.arange(N) / TAU[cpg]))
 
 
-def write_grid(root, seeds, unfinished=()):
+def write_grid(root, seeds, unfinished=(), scale=None, **kw):
     """Both hands × OBJECTS × S, C, H × ``seeds``; ``unfinished``: (hand, shape, cpg, seed) left without
-    result.json. CPG-H's gates constant per seed: seeds 0 and 2 alike, seed 1 apart."""
+    result.json. CPG-H's gates constant per seed: seeds 0 and 2 alike, seed 1 apart. ``scale``: {hand: k}
+    multiplies that hand's rewards; ``kw`` goes to every run (synthetic_runs.write_run)."""
     job = 0
     for hand in ("icub", "dlr"):
         for shape, size in OBJECTS:
             for cpg in TAU:
                 for seed in seeds:
                     d = syn.write_run(root / str(job), hand, shape, size, cpg, seed, N, rollout_trials=[],
-                                      rewards=rewards(hand, shape, cpg, seed),
-                                      finished=(hand, shape, cpg, seed) not in unfinished)
+                                      rewards=rewards(hand, shape, cpg, seed) * (scale or {}).get(hand, 1.0),
+                                      finished=(hand, shape, cpg, seed) not in unfinished, **kw)
                     if cpg == "H":
                         t = pd.read_parquet(d / "trials.parquet")
                         for j, g in zip("SMC", [(0.1, 0.1, 0.8), (0.1, 0.7, 0.2)][seed % 2]):
@@ -258,6 +259,24 @@ def test_five_seeds(tmp_path):
     assert (cube["n_seeds"], cube["seeds"], cube["seeds_agree"], cube["verdict"]) == (5, "0 1 2 3 4", 5, cos.HELD)
     m = c.units.set_index(["check", "unit"]).loc[(cos.mixtures_check("icub"), "small cube")]
     assert m["detail"].startswith("6 of 10 pairs")     # seeds 0, 2, 4 against 1, 3
+
+
+def test_two_engines_are_counted_apart_and_side_by_side(tmp_path):
+    """The same grid on PyBullet and, with the iCub's rewards a tenth, on MuJoCo: each engine's checks
+    are its own (iCub above DLR holds on PyBullet, not on MuJoCo), and the Markdown opens with them side
+    by side."""
+    write_grid(tmp_path / "pybullet", range(3))
+    write_grid(tmp_path / "mujoco", range(3), scale={"icub": 0.1}, physics_cfg={"engine": "mujoco"})
+    runs = analysis.load_runs(tmp_path, quiet=True)
+    c = cos.claims_over_seeds(runs, learning_speed.speed_tables(runs, 1), None, window=1)
+    best = c.checks[c.checks["check"] == claims.ICUB_ABOVE_DLR_BEST].set_index("engine")
+    assert best.loc["pybullet", "verdict"] == cos.UNDECIDED      # the small sphere: the DLR wins at seed 2
+    assert best.loc["mujoco", "verdict"] == cos.NOT_HELD and best.loc["mujoco", "count"] == 0
+    md = cos.to_markdown(c)
+    assert md.startswith("### The checks at each level of engine\n\n| # | check | pybullet | mujoco |")
+    row = next(ln for ln in md.splitlines() if ln.startswith(f"| 1 | {claims.ICUB_ABOVE_DLR_BEST} |"))
+    assert row.endswith("| **undecided** 3 [2, 3] of 3 | **not held** 0 [0, 0] of 3 |")
+    assert md.count("\n### ") == 2                                # then each engine's own table
 
 
 @pytest.mark.slow
