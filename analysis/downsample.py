@@ -39,7 +39,7 @@ from cpg_lab.app.outputs import FIRST_HYDRA, HYDRA, IDENTITY, RESULT, ROLLOUTS, 
 
 from .loading import ROWS_COLUMN, find_run_dirs, rollout_files
 
-PARQUET = {"compression": "zstd"}
+PARQUET = {"compression": "zstd", "compression_level": 9}
 
 
 def downsample_trials(trials: pd.DataFrame, every: int) -> pd.DataFrame:
@@ -71,7 +71,12 @@ def _float32(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def _write_parquet(df: pd.DataFrame, path: Path) -> None:
-    pq.write_table(pa.Table.from_pandas(df, preserve_index=False), path, **PARQUET)
+    """Lossless; float columns byte-stream-split (each value's bytes grouped by position, so that the
+    slowly varying sign and exponent bytes compress): a run's copy is ~25% smaller than zstd alone."""
+    table = pa.Table.from_pandas(df, preserve_index=False)
+    floats = [f.name for f in table.schema if pa.types.is_floating(f.type)]
+    pq.write_table(table, path, use_dictionary=[f.name for f in table.schema if f.name not in floats],
+                   column_encoding={c: "BYTE_STREAM_SPLIT" for c in floats}, **PARQUET)
 
 
 def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last") -> bool:

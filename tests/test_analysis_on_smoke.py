@@ -125,8 +125,12 @@ def test_reference_copies_are_small_finished_and_read_like_runs(smoke, tmp_path)
         last = max((src / "rollouts").glob("*.parquet"))
         kept = list((Path(r["path"]) / "rollouts").glob("*.parquet"))
         assert [f.name for f in kept] == [last.name]
-        assert pd.read_parquet(kept[0])["q.FE_I"].to_numpy() == pytest.approx(
-            pd.read_parquet(last)["q.FE_I"].to_numpy(), rel=1e-6, abs=1e-7)
+        copy, full = pd.read_parquet(kept[0]), pd.read_parquet(last)
+        assert list(copy.columns) == list(full.columns)
+        for c in full.columns:                  # lossless but for float32: every value, every column
+            want = full[c].to_numpy()
+            want = want.astype(np.float32) if want.dtype == np.float64 else want
+            assert np.array_equal(copy[c].to_numpy(), want, equal_nan=want.dtype.kind == "f"), c
     assert len(orig) == 9
     done = analysis.draw_all(runs, tmp_path / "fig", window=3, quiet=True, gif=False)
     assert {"reward_curves_icub", "contacts_icub_sphere_small", "gates_icub_sphere_small"} <= set(done)
