@@ -30,13 +30,14 @@ from cpg_lab.cpg.network import CPGNetwork
 
 from . import paper_values
 from .across_objects import is_curriculum
-from .loading import FINAL_FRACTION, SPLIT_KEYS, SLOTS, Runs, cpg_sort_key, final_reward, trials_per_row
+from .loading import (FINAL_FRACTION, SPLIT_KEYS, SLOTS, Runs, cpg_sort_key, final_reward, split_groups, split_label,
+                      trials_per_row, varying_split_keys)
 from .measures import one_swing
 from .selection import cpg_label, hand_label, hand_order, objects_of, out_vector_cell
 
 NEAR_BOUND = 0.05
 SWING_COLUMNS = ["minimum", "maximum", "samples_per_swing", "near_0", "near_1", "at_0", "at_1"]
-TABLE5_COLUMNS = ["object", "size", "shape", "source", "run", "seed", *SWING_COLUMNS]
+TABLE5_COLUMNS = ["object", "size", "shape", "source", *SPLIT_KEYS, "run", "seed", *SWING_COLUMNS]
 KINDS = ("nu", "R", "C", "phi")   # the CPG parameters' kinds (cpg_lab/cpg/network.py: <expert>.<kind><index>)
 ROLLOUT, FINAL_TRIALS = "last rollout", "final trials"   # where a run's parameters come from
 
@@ -74,14 +75,19 @@ def table5_comparison(runs: Runs, slot: str = "FE_I", skip: int = 100) -> pd.Dat
             if ro is None or f"out.{slot}" not in ro.columns:
                 continue
             seg, _start, _imin = one_swing(ro[f"out.{slot}"].to_numpy(), skip)
-            rows.append({"object": obj, "size": size, "shape": shape, "source": "run", "run": info["run"],
-                         "seed": info["seed"], **swing_numbers(seg)})
+            rows.append({"object": obj, "size": size, "shape": shape, "source": "run",
+                         **{k: info.get(k) for k in SPLIT_KEYS}, "run": info["run"], "seed": info["seed"],
+                         **swing_numbers(seg)})
     paper = paper_table5_numbers()
     ours = pd.DataFrame(rows, columns=TABLE5_COLUMNS)
     order = {o: i for i, o in enumerate(paper["object"])}
     t = pd.concat([paper, ours], ignore_index=True) if len(ours) else paper
-    t = (t.assign(_o=t["object"].map(order).fillna(len(order)), _s=(t["source"] != "paper").astype(int))
-         .sort_values(["_o", "_s"], kind="stable").drop(columns=["_o", "_s"]).reset_index(drop=True))
+    # per sphere: the paper's row, then each level's runs (the default level first) seed by seed
+    level_of = {r: n for n, (_lv, g) in enumerate(split_groups(ours, varying_split_keys(ours)) if len(ours) else [])
+                for r in g["run"]}
+    t = (t.assign(_o=t["object"].map(order).fillna(len(order)), _s=(t["source"] != "paper").astype(int),
+                  _l=t["run"].map(level_of).fillna(-1))
+         .sort_values(["_o", "_s", "_l"], kind="stable").drop(columns=["_o", "_s", "_l"]).reset_index(drop=True))
     t.attrs.update({"hand": hand, "cpg": cpg, "slot": slot})
     return t
 
@@ -93,8 +99,10 @@ def table5_markdown(t: pd.DataFrame) -> str:
              "last noise-free rollout of each seed).", "",
              f"| object | source | minimum | maximum | samples per swing | within {NEAR_BOUND:.0%} of 0 | "
              f"within {NEAR_BOUND:.0%} of 1 | at 0 | at 1 |", "|---" * 9 + "|"]
+    keys = varying_split_keys(t[t["source"] != "paper"])
     for r in t.itertuples():
-        src = "paper" if r.source == "paper" else f"seed {r.seed}"
+        src = "paper" if r.source == "paper" else " · ".join(
+            [f"seed {r.seed}", split_label({k: getattr(r, k) for k in keys}, keys)][:1 + bool(keys)])
         lines.append(f"| {r.size} {r.shape} | {src} | {r.minimum:.2f} | {r.maximum:.2f} | {r.samples_per_swing} | "
                      f"{r.near_0} | {r.near_1} | {r.at_0} | {r.at_1} |")
     return "\n".join(lines) + "\n"

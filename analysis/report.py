@@ -23,7 +23,7 @@ from .figures import rewards as fr
 from .figures import rollouts as fro
 from .figures.common import save
 from .figures.final_reward import plot_final_reward_heatmap
-from .loading import Runs, cpg_key
+from .loading import Runs, cpg_key, split_groups, split_label
 from .selection import detail_figures, details_level, slug
 from .paper_values import PAPER_FIGURES, paper_hand
 
@@ -39,13 +39,28 @@ def detail_figure(runs: Runs, hand, kind, obj, window: int = 50, pick="median"):
     return d, (plot_fn(d, hand) if len(d) else None)
 
 
+def rollout_levels(runs: Runs) -> list[tuple[str, Runs]]:
+    """The runs a rollout figure is drawn from, per level of the split keys that vary within a hand
+    (claims.claim_split_keys: two engines, two hinges, …) — [(name suffix, those runs)] — so that a
+    figure's representative seed is never chosen across levels; [("", runs)] where nothing varies."""
+    keys = claims.claim_split_keys(runs.runs)
+    if not keys:
+        return [("", runs)]
+    out = []
+    for levels, g in split_groups(runs.runs, keys):
+        out.append((slug(split_label(levels, keys).replace(", ", "_").replace(" ", "-")),
+                    runs.select(runs.runs["run"].isin(g["run"]))))
+    return out
+
+
 def paper_figure_index(runs: Runs, done: dict) -> pd.DataFrame:
     """The paper's result figures (Figs 5–18) beside the files of ours that redraw them (``done``:
     draw_all's {name: {"files": ...}}): one row per paper figure, ``ours`` empty where none was drawn."""
     rows = []
+    suffixes = list(dict.fromkeys(["", *(sfx for sfx, _r in rollout_levels(runs))]))   # per level, or not
     for f in PAPER_FIGURES:
-        ours = [p.name for hand in runs.hands if paper_hand(hand) == f.hand
-                for p in done.get(slug(f.kind, hand, f.object), {}).get("files", [])]
+        ours = [p.name for hand in runs.hands if paper_hand(hand) == f.hand for sfx in suffixes
+                for p in done.get(slug(f.kind, hand, f.object, sfx), {}).get("files", [])]
         rows.append({"figure": f.number, "shows": f.shows, "ours": ", ".join(ours)})
     return pd.DataFrame(rows)
 
@@ -187,11 +202,12 @@ def _per_hand(i: Inputs) -> Output:
         d = fr.reward_curve_data(runs, hand, i.window, i.band)
         fig = fr.plot_reward_curves(d, hand, i.window, i.band, runs.runs[runs.runs["hand"] == hand])
         out.append((f"reward_curves_{hand}", save(fig, i.out_dir, slug("reward_curves", hand), i.formats), d))
-        for kind, obj, _numbers in detail_figures(runs.runs, hand, i.which):
-            d, fig = detail_figure(runs, hand, kind, obj, i.window, i.pick)
-            if fig is not None:
-                name = slug(kind, hand, obj)
-                out.append((name, save(fig, i.out_dir, name, i.formats), d))
+        for sfx, level in rollout_levels(runs):
+            for kind, obj, _numbers in detail_figures(level.runs, hand, i.which):
+                d, fig = detail_figure(level, hand, kind, obj, i.window, i.pick)
+                if fig is not None:
+                    name = slug(kind, hand, obj, sfx)
+                    out.append((name, save(fig, i.out_dir, name, i.formats), d))
     return out
 
 
@@ -206,12 +222,16 @@ def _across_objects(i: Inputs) -> Output:
 
 
 def _out_vector(i: Inputs) -> Output:
-    d = fro.out_vector_data(i.runs, pick=i.pick)
-    if not (d["source"] == "run").any():
-        return []
-    csv = i.out_dir / "out_vector.csv"
-    fro.out_vector_wide(d).to_csv(csv, index=False, float_format="%.4f")
-    return [("out_vector", [csv, *save(fro.plot_out_vector(d), i.out_dir, "out_vector", i.formats)], d)]
+    out = []
+    for sfx, level in rollout_levels(i.runs):
+        d = fro.out_vector_data(level, pick=i.pick)
+        if not (d["source"] == "run").any():
+            continue
+        name = slug("out_vector", sfx)
+        csv = i.out_dir / f"{name}.csv"
+        fro.out_vector_wide(d).to_csv(csv, index=False, float_format="%.4f")
+        out.append((name, [csv, *save(fro.plot_out_vector(d), i.out_dir, name, i.formats)], d))
+    return out
 
 
 def _animation(i: Inputs) -> Output:   # one per hand (docs/analysis.md, "Watching a rollout")

@@ -403,3 +403,32 @@ def test_real_curriculum_run_against_a_real_per_object_run(tmp_path):
     rep = replay(tmp_path / "runs" / "across", object_name="cube_medium")
     assert rep.config.object.name == "cube_medium" and rep.rollout.trial == 11
     assert rep.q_des_equal and rep.matches
+
+
+def test_rollout_figures_and_table5_come_per_engine(tmp_path):
+    """Two engines read together: every rollout figure (its representative seed chosen among one
+    engine's runs), the out vector and Table 5's rows are the engine's own, named by it; the paper's
+    figure index lists both engines' files."""
+    from analysis import bounds, report
+    for engine, level in (("pybullet", 1.0), ("mujoco", 9.0)):
+        for job, (size, seed) in enumerate([(s, k) for s in ("small", "large") for k in (0, 1, 2)]):
+            syn.write_run(tmp_path / engine / str(job), "dlr", "sphere", size, "H", seed, 20,
+                          rewards=np.full(20, level + seed), physics_cfg={"engine": engine})
+    r = analysis.load_runs(tmp_path, quiet=True)
+    engine_of = dict(zip(r.runs["run"], r.runs["engine"]))
+    done = analysis.draw_all(r, tmp_path / "fig", window=1, gif=False, details="paper", formats=("png",), quiet=True)
+    for engine in ("pybullet", "mujoco"):
+        for name in (f"contacts_dlr_sphere_large_{engine}", f"gates_dlr_sphere_small_{engine}"):
+            assert {engine_of[x] for x in done[name]["data"]["run"]} == {engine}, name
+        picked = done[f"contacts_dlr_sphere_large_{engine}"]["data"]["run"].unique()
+        assert [r.runs.set_index("run").loc[x, "seed"] for x in picked] == [1]     # the median of its own 3 seeds
+        assert (tmp_path / "fig" / f"out_vector_{engine}.png").is_file()
+    assert "contacts_dlr_sphere_large" not in done
+    t5 = bounds.table5_comparison(r)
+    ours = t5[t5["source"] == "run"]
+    assert ours.groupby("object")["engine"].apply(list).tolist() == [["pybullet"] * 3 + ["mujoco"] * 3] * 2
+    md = bounds.table5_markdown(t5)
+    assert "| small sphere | seed 2 · mujoco |" in md and "| large sphere | seed 0 · pybullet |" in md
+    index = report.paper_figure_index(r, done).set_index("figure")
+    assert index.loc[11, "ours"] == "contacts_dlr_sphere_large_pybullet.png, contacts_dlr_sphere_large_mujoco.png"
+    assert index.loc[10, "ours"].startswith("reward_curves_dlr")
