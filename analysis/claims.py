@@ -1,4 +1,4 @@
-"""The paper's claims 1–4 (docs/reproduction.md, "The paper's claims"), checked on the final-reward table — ours and, on the same cells, the paper's.
+"""The paper's claims 1–4 (docs/reproduction.md, "The claims, engine by engine"), checked on the final-reward table — ours and, on the same cells, the paper's.
 
 Each claim is split into checks that count: on how many objects (or shapes, or cells) the claim's
 statement holds, out of how many it can be asked of. The same checks run on the paper's Tables 3

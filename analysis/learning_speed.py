@@ -1,4 +1,4 @@
-"""The paper's claim 4 (docs/reproduction.md, "The paper's claims"): does CPG-H learn faster than the single CPGs, and do its seeds reach the same
+"""The paper's claim 4 (docs/reproduction.md, "The claims, engine by engine"): does CPG-H learn faster than the single CPGs, and do its seeds reach the same
 final reward with different gate mixtures (paper §3, Figs 15–18)?
 
 The paper says H "is able to learn quite fast … versus a single CPG" without a measure; we take two,
