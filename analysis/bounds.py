@@ -101,8 +101,8 @@ def table5_markdown(t: pd.DataFrame) -> str:
              f"within {NEAR_BOUND:.0%} of 1 | at 0 | at 1 |", "|---" * 9 + "|"]
     keys = varying_split_keys(t[t["source"] != "paper"])
     for r in t.itertuples():
-        src = "paper" if r.source == "paper" else " · ".join(
-            [f"seed {r.seed}", split_label({k: getattr(r, k) for k in keys}, keys)][:1 + bool(keys)])
+        level = split_label({k: getattr(r, k) for k in keys}, keys)
+        src = "paper" if r.source == "paper" else f"seed {r.seed}" + (f" · {level}" if level else "")
         lines.append(f"| {r.size} {r.shape} | {src} | {r.minimum:.2f} | {r.maximum:.2f} | {r.samples_per_swing} | "
                      f"{r.near_0} | {r.near_1} | {r.at_0} | {r.at_1} |")
     return "\n".join(lines) + "\n"

@@ -458,8 +458,8 @@ def side_by_side(checks: pd.DataFrame, keys: list[str]) -> list[str]:
     for claim, check in order:
         cells = []
         for _lv, g in groups:
-            r = g[(g["claim"] == claim) & (g["check"] == check)]
-            cells.append("—" if r.empty else f"**{r.iloc[0]['verdict']}** {_count(next(r.itertuples()))}")
+            r = next(g[(g["claim"] == claim) & (g["check"] == check)].itertuples(), None)
+            cells.append("—" if r is None else f"**{r.verdict}** {_count(r)}")
         lines.append(f"| {claim} | {check} | " + " | ".join(cells) + " |")
     return lines + [""]
 

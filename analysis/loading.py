@@ -33,9 +33,9 @@ KEYS = ("hand", "object", "shape", "size", "cpg", "learner", "seed")
 # Besides hand × object × CPG, what the final-reward table and the reward curves keep apart: runs of
 # another learner, hand size, thumb mode, hinge damping, initial phase or object friction (the
 # ablations of docs/reproduction.md), another physics engine, hinge friction or reward unit (the
-# calibrated hinge against the free one, PyBullet against MuJoCo) are never averaged together. The one place to add a key (with
-# its default, the schema's, in SPLIT_DEFAULTS and its column in _read_run); ``split_groups`` orders
-# the levels (the default first), ``split_label`` names them.
+# calibrated hinge against the free one, PyBullet against MuJoCo) are never averaged together. The one
+# place to add a key (with its default, the schema's, in SPLIT_DEFAULTS and its column in _read_run);
+# ``split_groups`` orders the levels (the default first), ``split_label`` names them.
 SPLIT_KEYS = ("learner", "engine", "hinge_friction", "reward_unit", "hand_scale", "opposition", "hinge_damping",
               "initial_phase", "friction")
 SPLIT_DEFAULTS = {"engine": PhysicsConfig.engine, "hinge_friction": ObjectConfig.hinge_friction,
@@ -181,8 +181,9 @@ def rows_at(df: pd.DataFrame | None, levels: dict) -> pd.DataFrame | None:
     return df[keep]
 
 
+# a key's name in labels (the key itself if not here)
 SPLIT_NAMES = {"learner": "", "engine": "", "hinge_friction": "hinge friction", "reward_unit": "reward in",
-               "hand_scale": "scale", "hinge_damping": "hinge damping", "initial_phase": "phases start"}   # a key's name in labels (the key itself if not here)
+               "hand_scale": "scale", "hinge_damping": "hinge damping", "initial_phase": "phases start"}
 
 
 def split_label(levels: dict, keys=SPLIT_KEYS) -> str:
@@ -296,7 +297,8 @@ class Runs:
         t = self.trials[self.trials["run"].isin(ids)].reset_index(drop=True)
         return Runs(runs=r, trials=t, skipped=self.skipped,
                     configs={k: v for k, v in self.configs.items() if k in ids},
-                    results={k: v for k, v in self.results.items() if k in ids})
+                    results={k: v for k, v in self.results.items() if k in ids},
+                    _rollout_cache=self._rollout_cache)   # keyed by run: a rollout read once serves both
 
     def subset(self, **where) -> pd.DataFrame:
         """Rows of ``runs`` matching key=value (value may be a list)."""

@@ -46,18 +46,17 @@ def rollout_levels(runs: Runs) -> list[tuple[str, Runs]]:
     keys = claims.claim_split_keys(runs.runs)
     if not keys:
         return [("", runs)]
-    out = []
-    for levels, g in split_groups(runs.runs, keys):
-        out.append((slug(split_label(levels, keys).replace(", ", "_").replace(" ", "-")),
-                    runs.select(runs.runs["run"].isin(g["run"]))))
-    return out
+    return [(slug(split_label(levels, keys).replace(", ", "_")), runs.select(runs.runs["run"].isin(g["run"])))
+            for levels, g in split_groups(runs.runs, keys)]
 
 
-def paper_figure_index(runs: Runs, done: dict) -> pd.DataFrame:
+def paper_figure_index(runs: Runs, done: dict, levels: list[tuple[str, Runs]] | None = None) -> pd.DataFrame:
     """The paper's result figures (Figs 5–18) beside the files of ours that redraw them (``done``:
-    draw_all's {name: {"files": ...}}): one row per paper figure, ``ours`` empty where none was drawn."""
+    draw_all's {name: {"files": ...}}; ``levels``: rollout_levels(runs), computed when not given): one row
+    per paper figure, ``ours`` empty where none was drawn."""
     rows = []
-    suffixes = list(dict.fromkeys(["", *(sfx for sfx, _r in rollout_levels(runs))]))   # per level, or not
+    levels = rollout_levels(runs) if levels is None else levels
+    suffixes = list(dict.fromkeys(["", *(sfx for sfx, _r in levels)]))   # per level, or not
     for f in PAPER_FIGURES:
         ours = [p.name for hand in runs.hands if paper_hand(hand) == f.hand for sfx in suffixes
                 for p in done.get(slug(f.kind, hand, f.object, sfx), {}).get("files", [])]
@@ -94,6 +93,7 @@ class Inputs:
     fingers: pd.DataFrame | None = None                  # finger_use
     stability: pd.DataFrame | None = None                # hinge_stability: the damped runs, valid or not
     claim_inputs: ClaimInputs | None = None              # claim_inputs: what the claims read
+    levels: list = field(default_factory=list)           # rollout_levels(runs): what rollout figures are drawn per
     done: dict = field(default_factory=dict)             # {name: {"files", "data"}} written so far
 
 
@@ -202,7 +202,7 @@ def _per_hand(i: Inputs) -> Output:
         d = fr.reward_curve_data(runs, hand, i.window, i.band)
         fig = fr.plot_reward_curves(d, hand, i.window, i.band, runs.runs[runs.runs["hand"] == hand])
         out.append((f"reward_curves_{hand}", save(fig, i.out_dir, slug("reward_curves", hand), i.formats), d))
-        for sfx, level in rollout_levels(runs):
+        for sfx, level in i.levels:
             for kind, obj, _numbers in detail_figures(level.runs, hand, i.which):
                 d, fig = detail_figure(level, hand, kind, obj, i.window, i.pick)
                 if fig is not None:
@@ -223,7 +223,7 @@ def _across_objects(i: Inputs) -> Output:
 
 def _out_vector(i: Inputs) -> Output:
     out = []
-    for sfx, level in rollout_levels(i.runs):
+    for sfx, level in i.levels:
         d = fro.out_vector_data(level, pick=i.pick)
         if not (d["source"] == "run").any():
             continue
@@ -249,7 +249,7 @@ def _animation(i: Inputs) -> Output:   # one per hand (docs/analysis.md, "Watchi
 
 
 def _paper_figures(i: Inputs) -> Output:
-    index = paper_figure_index(i.runs, i.done)
+    index = paper_figure_index(i.runs, i.done, i.levels)
     if not (index["ours"] != "").any():
         return []
     md = i.out_dir / "paper_figures.md"
@@ -294,7 +294,8 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
     t0 = time.perf_counter()
     per_object, curriculum = across_objects.split_runs(runs)
     inputs = Inputs(everything=runs, runs=per_object, curriculum=curriculum, out_dir=out_dir, window=window,
-                    band=band, formats=tuple(formats), pick=pick, which=which, gif=gif, quiet=quiet)
+                    band=band, formats=tuple(formats), pick=pick, which=which, gif=gif, quiet=quiet,
+                    levels=rollout_levels(per_object))
     made = {"done"}
     for step in STEPS:
         missing = [n for n in step.needs if n not in made]
