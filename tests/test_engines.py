@@ -410,19 +410,21 @@ def with_hydra(overrides):
         return compose("config", overrides=list(overrides), return_hydra_config=True)
 
 
-@pytest.mark.parametrize("hand", HANDS)
-def test_the_mujoco_paper_grid_is_pybullets_on_mujoco_in_its_own_folders(hand):
-    """paper_<hand>_mujoco: every value of paper_<hand> with physics=mujoco (its calibrated hinge and
-    unit among them), the same sweep, under its own experiment name: outputs/multirun/paper_<hand>_mujoco."""
+@pytest.mark.parametrize("experiment, hand", [("paper_icub", "icub"), ("paper_dlr", "dlr"),
+                                              ("opposition_vs_size", "icub")])
+def test_the_mujoco_experiments_are_pybullets_on_mujoco_in_their_own_folders(experiment, hand):
+    """<experiment>_mujoco (the paper grid per hand, the size × opposition factorial): every value of
+    <experiment> with physics=mujoco (its calibrated hinge and unit among them), the same sweep, under
+    its own experiment name: outputs/multirun/<experiment>_mujoco."""
     from omegaconf import OmegaConf
-    grid = with_hydra([f"+experiment=paper_{hand}_mujoco"])
-    same = with_hydra([f"+experiment=paper_{hand}", "physics=mujoco"])
+    grid = with_hydra([f"+experiment={experiment}_mujoco"])
+    same = with_hydra([f"+experiment={experiment}", "physics=mujoco"])
     assert grid.hydra.sweeper.params == same.hydra.sweeper.params
-    assert grid.experiment_name == f"paper_{hand}_mujoco" and same.experiment_name == f"paper_{hand}"
+    assert grid.experiment_name == f"{experiment}_mujoco" and same.experiment_name == experiment
     job = {k: v for k, v in OmegaConf.to_container(grid).items() if k not in ("hydra", "experiment_name")}
     assert job == {k: v for k, v in OmegaConf.to_container(same).items() if k not in ("hydra", "experiment_name")}
     assert grid.physics.engine == "mujoco" and grid.hand.name == hand and grid.trials == 5000
-    assert grid.hydra.sweep.dir.endswith(f"outputs/multirun/paper_{hand}_mujoco")
+    assert grid.hydra.sweep.dir.endswith(f"outputs/multirun/{experiment}_mujoco")
 
 
 def test_one_command_starts_the_mujoco_grid(tmp_path):
