@@ -68,6 +68,7 @@ class Unit:
     values: tuple          # pd.Series per quantity (index: seed; name: the cell and quantity)
     estimate: Callable[[np.ndarray], np.ndarray]
     paper: tuple | None = None   # the same quantities on the paper's tables; None where they lack them
+    specifics: str = ""          # what this unit's comparison fixes that others' differ in (its detail's head)
 
 
 # ---------------------------------------------------------------------- estimates (rows × values → rows)
@@ -134,11 +135,12 @@ def evaluate(unit: Unit) -> tuple[dict, np.ndarray | None]:
     paper = float(unit.estimate(np.array([unit.paper]))[0]) if unit.paper is not None else np.nan
     row = {"claim": unit.claim, "check": unit.check, "unit": unit.unit, "comparison": unit.comparison,
            "n_seeds": len(seeds), "seeds": " ".join(str(s) for s in seeds), "paper": paper}
+    head = f"{unit.specifics}; " if unit.specifics else ""
     if len(seeds) < MIN_SEEDS:
         counts = [(v.name, v.dropna().index.nunique()) for v in unit.values]
         short = [f"{name} {n}" for name, n in counts if n < MIN_SEEDS]
         return {**row, "estimate": np.nan, "ci_lo": np.nan, "ci_hi": np.nan, "seeds_agree": np.nan,
-                "verdict": TOO_FEW, "detail": "seeds: " + (", ".join(short) if short else "none in common")}, None
+                "verdict": TOO_FEW, "detail": head + "seeds: " + (", ".join(short) if short else "none in common")}, None
     means = [x.dropna().groupby(level=0).mean() for x in unit.values]   # a seed run twice: its mean
     v = np.array([[m[s] for s in seeds] for m in means])                 # values × seeds
     estimate = float(unit.estimate(v.mean(axis=1)[None, :])[0])
@@ -148,7 +150,7 @@ def evaluate(unit: Unit) -> tuple[dict, np.ndarray | None]:
     lo, hi = (float(q) for q in np.quantile(boot, [tail, 1 - tail]))
     return {**row, "estimate": estimate, "ci_lo": lo, "ci_hi": hi, "seeds_agree": int((per_seed > 0).sum()),
             "verdict": unit_verdict(lo, hi),
-            "detail": "per seed " + ", ".join(f"{s}: {claims.short_number(e)}" for s, e in zip(seeds, per_seed))}, boot
+            "detail": head + "per seed " + ", ".join(f"{s}: {claims.short_number(e)}" for s, e in zip(seeds, per_seed))}, boot
 
 
 # ---------------------------------------------------------------------- the cells' values per seed
@@ -282,6 +284,9 @@ def earlier_units(sv: SeedValues) -> list[Unit]:
             for hand in sv.hands for size, shape in sv.objects]
 
 
+H_FASTER_COMPARISON = "best single CPG − CPG-H trials to the common level"
+
+
 def faster_units(sv: SeedValues, summary: pd.DataFrame | None, runs: Runs, window: int) -> list[Unit]:
     """Claim 4's "CPG-H learns faster", by the trials to the common level: the best single CPG's minus
     CPG-H's, per seed (a run that never reaches it counts as its length). The level and the best single
@@ -298,8 +303,7 @@ def faster_units(sv: SeedValues, summary: pd.DataFrame | None, runs: Runs, windo
         for size, shape in sv.objects:
             r = speeds.get((hand, size, shape))
             if r is None:
-                out.append(Unit(4, claims.h_faster_check(hand), _obj(size, shape),
-                                "best single CPG − CPG-H trials to the common level",
+                out.append(Unit(4, claims.h_faster_check(hand), _obj(size, shape), H_FASTER_COMPARISON,
                                 (pd.Series(dtype=float, name=f"{hand_label(hand)} CPG-H {size} {shape}"),),
                                 first_minus_rest(1)))
                 continue
@@ -311,9 +315,9 @@ def faster_units(sv: SeedValues, summary: pd.DataFrame | None, runs: Runs, windo
                                                                         window, x.n_trials) for x in of.itertuples()],
                                         index=of["seed"].to_numpy(), dtype=float,
                                         name=f"{hand_label(hand)} {cpg_label(c)} {size} {shape} trials to the level"))
-            out.append(Unit(4, claims.h_faster_check(hand), _obj(size, shape),
-                            f"{cpg_label(r.best_single)} (best single) − CPG-H trials to {r.common_level:.3g}",
-                            tuple(values), first_minus_rest(1)))
+            out.append(Unit(4, claims.h_faster_check(hand), _obj(size, shape), H_FASTER_COMPARISON,
+                            tuple(values), first_minus_rest(1),
+                            specifics=f"best single {cpg_label(r.best_single)}, common level {r.common_level:.3g}"))
     return out
 
 

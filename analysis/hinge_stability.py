@@ -24,8 +24,9 @@ from .across_objects import is_curriculum
 from .loading import SPLIT_KEYS, Runs
 
 EXPLICIT_DAMPER = "pybullet"   # the engine whose hinge damping is an explicit torque
-COLUMNS = ["run", "hand", "object", "cpg", "seed", *SPLIT_KEYS, "engine", "physics_dt", "inertia",
-           "damping_step", "spin_after_step", "valid", "reason"]
+KEYS = ["run", "hand", "object", "cpg", "seed", *SPLIT_KEYS]
+COLUMNS = KEYS + [c for c in ("engine", "physics_dt", "inertia", "damping_step", "spin_after_step", "valid", "reason")
+                  if c not in KEYS]   # the engine is a split key: once
 
 
 def spin_after_step(x: float) -> str:
@@ -61,7 +62,7 @@ def hinge_stability_table(runs: Runs) -> pd.DataFrame:
     objects' hinges differ; the claims do not read them)."""
     r = runs.runs
     damped = r[(r["hinge_damping"].fillna(0) > 0) & ~is_curriculum(runs)]
-    rows = [{**{k: info.get(k) for k in COLUMNS[:5 + len(SPLIT_KEYS)]}, **hinge_stability(runs.config(info["run"]))}
+    rows = [{**{k: info.get(k) for k in KEYS}, **hinge_stability(runs.config(info["run"]))}
             for _, info in damped.iterrows()]
     return pd.DataFrame(rows, columns=COLUMNS)
 

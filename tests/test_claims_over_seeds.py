@@ -210,6 +210,11 @@ def test_the_comparisons_on_a_partial_three_seed_grid(three_seeds):
         return float(np.argmax(rewards("icub", "cube", c, s) >= level) + 1)
     assert faster["estimate"] == pytest.approx(np.mean([trials_to("C", s) - trials_to("H", s) for s in range(3)]))
     assert faster["verdict"] == cos.HELD
+    # the best single CPG and the level are the object's own: in the unit's detail, while every unit of
+    # the check (and the check's row) states the one comparison they share
+    assert faster["detail"].startswith(f"best single CPG-C, common level {level:.3g}; per seed 0: ")
+    assert set(c.units.loc[c.units["check"] == claims.h_faster_check("icub"), "comparison"]) == {cos.H_FASTER_COMPARISON}
+    assert c.checks.set_index("check").loc[claims.h_faster_check("icub"), "comparison"] == cos.H_FASTER_COMPARISON
     # over the first 20%, H (τ 5) earns ~0.87 of its final, C (τ 40) ~0.37: more for H but where the DLR's C
     # reaches 20 (the small sphere's seed 2)
     assert u.loc[(claims.h_earlier_check("dlr"), "small cube"), "verdict"] == cos.HELD

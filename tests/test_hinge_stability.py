@@ -91,6 +91,9 @@ def test_the_invalid_runs_are_left_out_of_the_claims(damped_runs, tmp_path):
     assert len(hs.valid_runs(damped_runs, stab).runs) == 48 - 18
     done = analysis.draw_all(damped_runs, tmp_path, window=1, gif=False, details=False, quiet=True, formats=("png",))
     assert len(pd.read_csv(tmp_path / "hinge_stability.csv")) == 24
+    for table in tmp_path.glob("*.csv"):     # a split key that is also a table's own column is written once
+        header = table.read_text().splitlines()[0].split(",")
+        assert len(header) == len(set(header)), (table.name, header)
     c = done["claims"]["data"]
     free, damped = c[c["hinge_damping"] == 0.0].set_index("check"), c[c["hinge_damping"] == 1e-2].set_index("check")
     worst = claims.s_worst_check("icub")
