@@ -29,6 +29,7 @@ import numpy as np
 
 from omegaconf import OmegaConf
 
+from cpg_lab import exact
 from cpg_lab.config.schema import typed_cpg
 from cpg_lab.cpg import oscillator as osc
 
@@ -302,4 +303,4 @@ class CPGNetwork:
         if self.selector:
             s = np.array(list(self.gates(y).values()))
             weights = s[self._osc_expert]
-        return osc.out_from_z(z) @ (self._drive * weights[:, None])
+        return exact.matmul(osc.out_from_z(z), self._drive * weights[:, None])

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from cpg_lab import exact
 from cpg_lab.config.schema import ActorCriticConfig, typed_learner
 from cpg_lab.learners.base import checked_reward
 
@@ -25,7 +26,7 @@ def logistic(pa: np.ndarray) -> np.ndarray:
 
 def actor_output(weights: np.ndarray, x: np.ndarray) -> np.ndarray:
     """y = σ(W x): PA_j = Σ_i w_ji x_i (Eq 2) through Eq 1. weights (n_outputs, n_inputs)."""
-    return logistic(weights @ x)
+    return logistic(exact.matvec(weights, x))
 
 
 def explore(y: np.ndarray, noise: np.ndarray) -> np.ndarray:
@@ -35,7 +36,7 @@ def explore(y: np.ndarray, noise: np.ndarray) -> np.ndarray:
 
 def evaluation(critic_weights: np.ndarray, x: np.ndarray) -> float:
     """E = Σ_i w_i x_i (Eq 6)."""
-    return float(critic_weights @ x)
+    return exact.vecdot(critic_weights, x)
 
 
 def critic_update(critic_weights: np.ndarray, x: np.ndarray, td: float, eta: float) -> np.ndarray:
