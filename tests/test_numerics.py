@@ -1,6 +1,7 @@
 """A run's numbers do not depend on the CPU's BLAS kernel (docs/physics.md, "Determinism"): numpy's
-`@` calls OpenBLAS, which picks its kernel by processor family; the learner and the CPG use
-cpg_lab/exact.py's products instead, so that a run is bit for bit the same on every x86-64 CPU."""
+`@` calls OpenBLAS, which picks its kernel by processor family; the learner, the CPG and the model
+building (MuJoCo's armature, frozen joints) use cpg_lab/exact.py's products instead, so that a run is
+bit for bit the same on every x86-64 CPU."""
 import os
 import platform
 import subprocess
@@ -27,12 +28,13 @@ def test_the_products_are_numpys_products():
 
 @pytest.mark.slow
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="the OpenBLAS core types named are x86-64's")
-def test_a_run_does_not_change_with_the_blas_kernel(tmp_path):
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_a_run_does_not_change_with_the_blas_kernel(tmp_path, engine):
     """The same run under OpenBLAS's default kernel and under its Prescott one (SSE3, which every
     x86-64 CPU runs): every column of every trial equal, bit for bit. With numpy's `@` in the CPG and
     the learner, the first trial's reward already differed (by ~1e-11) and the run went apart."""
     def run(name, env):
-        res = subprocess.run([sys.executable, str(ROOT / "run.py"), "hand=dlr", "cpg=H", "trials=12", "progress=none",
+        res = subprocess.run([sys.executable, str(ROOT / "run.py"), f"physics={engine}", "hand=dlr", "cpg=H", "trials=12", "progress=none",
                               f"hydra.run.dir={tmp_path / name}"], cwd=tmp_path, env={**os.environ, **env},
                              capture_output=True, text=True, timeout=600)
         assert res.returncode == 0, res.stderr[-2000:]

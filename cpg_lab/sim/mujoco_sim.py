@@ -23,6 +23,7 @@ import xml.etree.ElementTree as ET
 import mujoco
 import numpy as np
 
+from cpg_lab import exact
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.sim.client import closed_on_failure
 from cpg_lab.sim.diverged import PhysicsDiverged
@@ -74,8 +75,8 @@ def joint_axis_inertia(model, data, joint: int, links: set[str]) -> float:
         if b != root:
             continue
         rot = data.ximat[body].reshape(3, 3)
-        local = rot.T @ axis
-        total += float(np.dot(local**2, model.body_inertia[body]))
+        local = exact.matvec(rot.T, axis)
+        total += exact.vecdot(local**2, model.body_inertia[body])
     return total
 
 

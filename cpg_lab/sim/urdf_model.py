@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cpg_lab import exact
 from cpg_lab.config.errors import ConfigError
 
 
@@ -72,7 +73,7 @@ def axis_rotation(axis, angle: float) -> np.ndarray:
     k = np.asarray(axis, dtype=float)
     k = k / np.linalg.norm(k)
     kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(angle) * kx + (1 - math.cos(angle)) * kx @ kx
+    return np.eye(3) + math.sin(angle) * kx + (1 - math.cos(angle)) * exact.matmul(kx, kx)
 
 
 def freeze_joints(tree: ET.ElementTree, angles: dict[str, float]) -> None:
@@ -88,7 +89,7 @@ def freeze_joints(tree: ET.ElementTree, angles: dict[str, float]) -> None:
         if origin is None:
             origin = ET.SubElement(joint, "origin")
         if angle != 0.0:
-            rot = rpy_matrix(_vec(origin, "rpy")) @ axis_rotation(_vec(joint.find("axis"), "xyz", "1 0 0"), angle)
+            rot = exact.matmul(rpy_matrix(_vec(origin, "rpy")), axis_rotation(_vec(joint.find("axis"), "xyz", "1 0 0"), angle))
             origin.set("rpy", " ".join(f"{v:.12g}" for v in matrix_rpy(rot)))
         joint.set("type", "fixed")
         for tag in ("axis", "limit", "dynamics"):
