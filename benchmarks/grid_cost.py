@@ -2,10 +2,14 @@
 time on N cores — from the runs' own result.json (``wall_time_s``: the run's time in its trial loop,
 summed over resumes), so it also reads the small reference copies committed under analysis/reference/.
 
-    python benchmarks/grid_cost.py analysis/reference/paper_grid [--cores 2]
+    python benchmarks/grid_cost.py analysis/reference/paper_grid [--cores 2] [--seeds 5]
 
 The wall time on N cores is the core-hours / N: what the sweep takes with N jobs in parallel and
 nothing else on the machine (the runs' times were measured with both cores busy).
+
+With ``--seeds K`` it also prints what an unfinished sweep has left: every (object, CPG) cell seen for
+an experiment is to reach seeds 0..K-1, and each missing run is costed at its own cell's mean run so
+far (the cells differ by up to 4x: a large object's contacts cost more than a small one's).
 """
 
 from __future__ import annotations
@@ -29,8 +33,22 @@ def run_costs(paths) -> pd.DataFrame:
     for base in map(Path, paths):
         for f in sorted(base.rglob(RESULT)):
             r = json.loads(f.read_text())
-            rows.append({"experiment": f.parent.parent.name, "hand": r.get("hand"), "cpg": r.get("cpg"),
-                         "seed": r.get("seed"), "trials": r.get("trials"), "wall_s": r.get("wall_time_s")})
+            rows.append({"experiment": f.parent.parent.name, "hand": r.get("hand"), "object": r.get("object"),
+                         "cpg": r.get("cpg"), "seed": r.get("seed"), "trials": r.get("trials"), "wall_s": r.get("wall_time_s")})
+    return pd.DataFrame(rows)
+
+
+def remaining(costs: pd.DataFrame, seeds: int) -> pd.DataFrame:
+    """Per experiment × hand: the runs missing for every seen (object, CPG) cell to have seeds
+    0..seeds-1, and their core-seconds at each cell's mean run so far."""
+    rows = []
+    for (exp, hand), g in costs.groupby(["experiment", "hand"]):
+        left = cost = 0.0
+        for _, cell in g.groupby(["object", "cpg"]):
+            missing = len(set(range(seeds)) - set(cell["seed"].astype(int)))
+            left += missing
+            cost += missing * cell["wall_s"].mean()
+        rows.append({"experiment": exp, "hand": hand, "runs_left": int(left), "core_s_left": cost})
     return pd.DataFrame(rows)
 
 
@@ -38,6 +56,7 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("paths", nargs="+")
     p.add_argument("--cores", type=int, default=2)
+    p.add_argument("--seeds", type=int, default=None, help="also print what is left for seeds 0..K-1 on every cell")
     a = p.parse_args()
     c = run_costs(a.paths)
     if c.empty:
@@ -51,6 +70,17 @@ def main() -> int:
         seeds = ",".join(str(s) for s in sorted(g["seed"].unique()))
         print(f"{exp:<22}{hand:<6}{seeds:<8}{len(w):>5}{w.sum() / 3600:>8.2f}{w.min():>7.0f}"
               f"{np.median(w):>9.0f}{w.max():>7.0f}{w.sum() / 3600 / a.cores:>13.2f}")
+    if a.seeds is not None:
+        if a.seeds < 1:
+            print(f"grid_cost: --seeds {a.seeds}: give a number of seeds of at least 1", file=sys.stderr)
+            return 2
+        r = remaining(c, a.seeds)
+        print(f"\nleft for seeds 0-{a.seeds - 1} on every cell seen (each run at its cell's mean so far):")
+        print(f"{'experiment':<22}{'hand':<6}{'runs left':>10}{'core-h':>8}{f'wall h on {a.cores}':>13}")
+        for row in list(r.itertuples()) + [pd.Series({"experiment": "all", "hand": "", "runs_left": r["runs_left"].sum(),
+                                                       "core_s_left": r["core_s_left"].sum()})]:
+            print(f"{row.experiment:<22}{row.hand:<6}{row.runs_left:>10}{row.core_s_left / 3600:>8.2f}"
+                  f"{row.core_s_left / 3600 / a.cores:>13.2f}")
     return 0
 
 

@@ -20,7 +20,7 @@ CASES = {
     "bench_run_loop": (["--trials", "4"], "run-loop overhead"),
     "bench_analysis": (["--trials", "40"], "load+draw"),
     "bench_checkpoint": (["--trials", "30", "--repeat", "1"], "read npz"),
-    "grid_cost": ([str(ROOT / "analysis" / "reference" / "friction")], "core-h"),
+    "grid_cost": ([str(ROOT / "analysis" / "reference" / "friction"), "--seeds", "5"], "runs left"),
     "bench_replay": (["--strides", "30", "--formats", "gif", "--repeat", "1"], "render gif 300 steps"),
 }
 
@@ -40,3 +40,18 @@ def test_bench_learner_times_the_physics_of_the_engine_it_is_given(tmp_path):
                         "--set", "physics=mujoco"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
     assert "(run_trial on mujoco)" in p.stdout, p.stdout[-2000:]
+
+
+def test_grid_cost_costs_each_missing_run_at_its_own_cells_mean():
+    import pandas as pd
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from grid_cost import remaining
+
+    runs = pd.DataFrame([  # cell (a, S) has seeds 0 and 1 at 100 s and 300 s; cell (b, S) seed 2 at 1000 s
+        {"experiment": "e", "hand": "h", "object": "a", "cpg": "S", "seed": 0, "wall_s": 100.0},
+        {"experiment": "e", "hand": "h", "object": "a", "cpg": "S", "seed": 1, "wall_s": 300.0},
+        {"experiment": "e", "hand": "h", "object": "b", "cpg": "S", "seed": 2, "wall_s": 1000.0},
+    ])
+    r = remaining(runs, seeds=3).iloc[0]
+    assert r["runs_left"] == 1 + 2
+    assert r["core_s_left"] == 1 * 200.0 + 2 * 1000.0
