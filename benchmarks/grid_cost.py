@@ -34,7 +34,8 @@ def run_costs(paths) -> pd.DataFrame:
         for f in sorted(base.rglob(RESULT)):
             r = json.loads(f.read_text())
             rows.append({"experiment": f.parent.parent.name, "hand": r.get("hand"), "object": r.get("object"),
-                         "cpg": r.get("cpg"), "seed": r.get("seed"), "trials": r.get("trials"), "wall_s": r.get("wall_time_s")})
+                         "cpg": r.get("cpg"), "seed": r.get("seed"), "trials": r.get("trials"),
+                         "wall_s": r.get("wall_time_s")})
     return pd.DataFrame(rows)
 
 
@@ -43,12 +44,12 @@ def remaining(costs: pd.DataFrame, seeds: int) -> pd.DataFrame:
     0..seeds-1, and their core-seconds at each cell's mean run so far."""
     rows = []
     for (exp, hand), g in costs.groupby(["experiment", "hand"]):
-        left = cost = 0.0
+        left, cost = 0, 0.0
         for _, cell in g.groupby(["object", "cpg"]):
             missing = len(set(range(seeds)) - set(cell["seed"].astype(int)))
             left += missing
             cost += missing * cell["wall_s"].mean()
-        rows.append({"experiment": exp, "hand": hand, "runs_left": int(left), "core_s_left": cost})
+        rows.append({"experiment": exp, "hand": hand, "runs_left": left, "core_s_left": cost})
     return pd.DataFrame(rows)
 
 
@@ -58,6 +59,9 @@ def main() -> int:
     p.add_argument("--cores", type=int, default=2)
     p.add_argument("--seeds", type=int, default=None, help="also print what is left for seeds 0..K-1 on every cell")
     a = p.parse_args()
+    if a.seeds is not None and a.seeds < 1:
+        print(f"grid_cost: --seeds {a.seeds}: give a number of seeds of at least 1", file=sys.stderr)
+        return 2
     c = run_costs(a.paths)
     if c.empty:
         print(f"grid_cost: no {RESULT} under {' '.join(a.paths)}", file=sys.stderr)
@@ -71,14 +75,12 @@ def main() -> int:
         print(f"{exp:<22}{hand:<6}{seeds:<8}{len(w):>5}{w.sum() / 3600:>8.2f}{w.min():>7.0f}"
               f"{np.median(w):>9.0f}{w.max():>7.0f}{w.sum() / 3600 / a.cores:>13.2f}")
     if a.seeds is not None:
-        if a.seeds < 1:
-            print(f"grid_cost: --seeds {a.seeds}: give a number of seeds of at least 1", file=sys.stderr)
-            return 2
         r = remaining(c, a.seeds)
+        total = {"experiment": "all", "hand": "", "runs_left": r["runs_left"].sum(),
+                 "core_s_left": r["core_s_left"].sum()}
         print(f"\nleft for seeds 0-{a.seeds - 1} on every cell seen (each run at its cell's mean so far):")
         print(f"{'experiment':<22}{'hand':<6}{'runs left':>10}{'core-h':>8}{f'wall h on {a.cores}':>13}")
-        for row in list(r.itertuples()) + [pd.Series({"experiment": "all", "hand": "", "runs_left": r["runs_left"].sum(),
-                                                       "core_s_left": r["core_s_left"].sum()})]:
+        for row in pd.concat([r, pd.DataFrame([total])], ignore_index=True).itertuples():
             print(f"{row.experiment:<22}{row.hand:<6}{row.runs_left:>10}{row.core_s_left / 3600:>8.2f}"
                   f"{row.core_s_left / 3600 / a.cores:>13.2f}")
     return 0
