@@ -1,5 +1,6 @@
-"""The repository stands on its own: every relative link in its Markdown resolves, and no tracked text
-cites a document the repository does not contain (a contract outside it, a numbered tracker entry)."""
+"""The repository stands on its own: every relative link in its Markdown resolves, no tracked text
+cites a document the repository does not contain (a contract outside it, a numbered tracker entry), and
+the tables docs/reproduction.md quotes from the committed analysis are the committed ones."""
 from __future__ import annotations
 
 import re
@@ -48,3 +49,31 @@ def test_nothing_cites_a_document_outside_the_repository():
             if OUTSIDE.search(line):
                 hits.append(f"{path.relative_to(ROOT)}:{n}: {line.strip()[:100]}")
     assert not hits, "cites what the repository does not hold:\n" + "\n".join(hits)
+
+
+FIGURES = ROOT / "analysis" / "reference" / "paper_grid_figures"
+
+
+def first_table_after(text: str, marker: str) -> list[str]:
+    """The lines of the first Markdown table at or after `marker`."""
+    lines = text[text.index(marker):].splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("|"))
+    end = next((i for i in range(start, len(lines)) if not lines[i].startswith("|")), len(lines))
+    return lines[start:end]
+
+
+def test_first_table_after_stops_at_the_table_end():
+    text = "intro\nTable:\n\n| a |\n|---|\n| 1 |\n\n| other |"
+    assert first_table_after(text, "Table:") == ["| a |", "|---|", "| 1 |"]
+
+
+@pytest.mark.parametrize("doc_marker, generated, generated_marker", [
+    ("iCub (paper's Table 3):", "final_reward.md", "### iCub — mujoco"),
+    ("DLR/HIT II (paper's Table 4):", "final_reward.md", "### DLR/HIT II — mujoco"),
+    ("| # | check | pybullet | mujoco |", "claims_over_seeds.md", "### The checks at each level of engine"),
+])
+def test_reproduction_md_quotes_the_committed_tables(doc_marker, generated, generated_marker):
+    doc = (ROOT / "docs" / "reproduction.md").read_text(encoding="utf-8")
+    committed = (FIGURES / generated).read_text(encoding="utf-8")
+    assert first_table_after(doc, doc_marker) == first_table_after(committed, generated_marker), (
+        f"docs/reproduction.md's table after {doc_marker!r} is not {generated}'s: copy it again")
