@@ -105,7 +105,36 @@ def table5_markdown(t: pd.DataFrame) -> str:
         src = "paper" if r.source == "paper" else f"seed {r.seed}" + (f" · {level}" if level else "")
         lines.append(f"| {r.size} {r.shape} | {src} | {r.minimum:.2f} | {r.maximum:.2f} | {r.samples_per_swing} | "
                      f"{r.near_0} | {r.near_1} | {r.at_0} | {r.at_1} |")
+    ranges = table5_ranges(t)
+    lines += ["", "Over seeds: per sphere and source, the lowest–highest of each number above (the number of "
+              "seeds in brackets).", "",
+              f"| sphere | source (seeds) | minimum | maximum | samples per swing | within {NEAR_BOUND:.0%} of 0 "
+              f"| within {NEAR_BOUND:.0%} of 1 | at 0 | at 1 |", "|---" * 9 + "|"]
+    for r in ranges.itertuples():
+        cells = [_span(getattr(r, f"{c}_lo"), getattr(r, f"{c}_hi"), ".2f" if c in ("minimum", "maximum") else "d")
+                 for c in SWING_COLUMNS]
+        lines.append(f"| {r.size} | {r.source} ({r.n}) | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def _span(lo, hi, fmt: str) -> str:
+    a, b = format(lo if fmt != "d" else int(lo), fmt), format(hi if fmt != "d" else int(hi), fmt)
+    return a if a == b else f"{a}–{b}"
+
+
+def table5_ranges(t: pd.DataFrame) -> pd.DataFrame:
+    """Of table5_comparison's rows, per sphere and source (the paper, or each level of ours — e.g. each
+    engine — named by its split label, 'ours' when there is one level): the number of rows ``n`` and
+    the lowest and highest of each swing number (``<number>_lo``, ``<number>_hi``), in the table's order."""
+    keys = varying_split_keys(t[t["source"] != "paper"])
+    source = [("paper" if r["source"] == "paper" else split_label({k: r[k] for k in keys}, keys) or "ours")
+              for _, r in t.iterrows()]
+    g = t.assign(_source=source).groupby(["object", "_source"], sort=False)
+    rows = [{"object": obj, "size": grp["size"].iloc[0], "shape": grp["shape"].iloc[0], "source": src,
+             "n": len(grp), **{f"{c}_{end}": f(grp[c]) for c in SWING_COLUMNS
+                               for end, f in (("lo", pd.Series.min), ("hi", pd.Series.max))}}
+            for (obj, src), grp in g]
+    return pd.DataFrame(rows)
 
 
 def parameter_kind(name: str) -> str:

@@ -10,6 +10,10 @@ nothing else on the machine (the runs' times were measured with both cores busy)
 With ``--seeds K`` it also prints what an unfinished sweep has left: every (object, CPG) cell seen for
 an experiment is to reach seeds 0..K-1, and each missing run is costed at its own cell's mean run so
 far (the cells differ by up to 4x: a large object's contacts cost more than a small one's).
+
+With ``--seeds K --markdown ENGINE`` it prints instead the row docs/reproduction.md's status table
+holds for the sweep (runs finished of all, seeds complete, core-hours, one run's median and range, wall
+time), which tests/test_docs.py checks against the committed runs.
 """
 
 from __future__ import annotations
@@ -53,20 +57,65 @@ def remaining(costs: pd.DataFrame, seeds: int) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+SHORT_HAND = {"dlr": "DLR", "icub": "iCub"}
+
+
+def _seed_span(seeds: list[int]) -> str:
+    return f"{seeds[0]}" if len(seeds) == 1 else f"{seeds[0]}–{seeds[-1]}"
+
+
+def seeds_complete(costs: pd.DataFrame, seeds: int) -> str:
+    """Which of seeds 0..seeds-1 every hand has on every (object, CPG) cell seen for it, and, for the
+    seeds after those, how far each hand is: '0–1 (seed 2: DLR complete, iCub 8)', '0–4 (complete)'."""
+    hands = sorted(costs["hand"].unique())
+    cells = {h: len(costs[costs["hand"] == h].groupby(["object", "cpg"])) for h in hands}
+    done = {(h, s): int(((costs["hand"] == h) & (costs["seed"].astype(int) == s)).sum())
+            for h in hands for s in range(seeds)}
+    common = next((s for s in range(seeds) if any(done[h, s] < cells[h] for h in hands)), seeds)
+    head = _seed_span(list(range(common))) if common else "none"
+    if common == seeds:
+        return f"{head} (complete)"
+    partial = [f"seed {s}: " + ", ".join(f"{SHORT_HAND.get(h, h)} "
+                                        + ("complete" if done[h, s] == cells[h] else str(done[h, s]))
+                                        for h in hands)
+               for s in range(common, seeds) if any(done[h, s] for h in hands)]
+    return head + (f" ({'; '.join(partial)})" if partial else "")
+
+
+def status_row(costs: pd.DataFrame, seeds: int, engine: str, cores: int = 2) -> str:
+    """docs/reproduction.md's status row of one engine's sweep."""
+    by_hand = sorted(costs.groupby("hand"), key=lambda kv: SHORT_HAND.get(kv[0], kv[0]))
+    total = sum(len(g.groupby(["object", "cpg"])) for _, g in by_hand) * seeds
+    w = costs["wall_s"].to_numpy(dtype=float)
+    hours = ", ".join(f"{SHORT_HAND.get(h, h)} {g['wall_s'].sum() / 3600:.2f}" for h, g in by_hand)
+    runs = ", ".join(f"{SHORT_HAND.get(h, h)} {np.median(g['wall_s']):.0f} s "
+                     f"({g['wall_s'].min():.0f}–{g['wall_s'].max():.0f})" for h, g in by_hand)
+    return (f"| {engine} | {len(w)} of {total} | {seeds_complete(costs, seeds)} | {w.sum() / 3600:.2f} "
+            f"({hours}) | {runs} | {w.sum() / 3600 / cores:.2f} h |")
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("paths", nargs="+")
     p.add_argument("--cores", type=int, default=2)
     p.add_argument("--seeds", type=int, default=None, help="also print what is left for seeds 0..K-1 on every cell")
+    p.add_argument("--markdown", metavar="ENGINE", default=None,
+                   help="print only docs/reproduction.md's status row, labelled ENGINE (needs --seeds)")
     a = p.parse_args()
     if a.seeds is not None and a.seeds < 1:
         print(f"grid_cost: --seeds {a.seeds}: give a number of seeds of at least 1", file=sys.stderr)
+        return 2
+    if a.markdown is not None and a.seeds is None:
+        print("grid_cost: --markdown needs --seeds K, the seeds the sweep is to reach", file=sys.stderr)
         return 2
     c = run_costs(a.paths)
     if c.empty:
         print(f"grid_cost: no {RESULT} under {' '.join(a.paths)}", file=sys.stderr)
         return 2
     c = c.dropna(subset=["wall_s"])
+    if a.markdown is not None:
+        print(status_row(c, a.seeds, a.markdown, a.cores))
+        return 0
     print(f"{'experiment':<22}{'hand':<6}{'seeds':<8}{'runs':>5}{'core-h':>8}{'min s':>7}{'median s':>9}"
           f"{'max s':>7}{f'wall h on {a.cores}':>13}")
     for (exp, hand), g in list(c.groupby(["experiment", "hand"])) + [(("all", ""), c)]:

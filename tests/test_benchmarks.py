@@ -55,3 +55,19 @@ def test_grid_cost_costs_each_missing_run_at_its_own_cells_mean():
     r = remaining(runs, seeds=3).iloc[0]
     assert r["runs_left"] == 1 + 2
     assert r["core_s_left"] == 1 * 200.0 + 2 * 1000.0
+
+
+def test_seeds_complete_names_the_seeds_every_hand_has_and_how_far_the_next_one_is():
+    import pandas as pd
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from grid_cost import seeds_complete
+
+    def runs(hand, seed, objects):
+        return [{"hand": hand, "object": o, "cpg": "S", "seed": seed, "wall_s": 1.0} for o in objects]
+
+    both = runs("dlr", 0, "ab") + runs("icub", 0, "ab")
+    assert seeds_complete(pd.DataFrame(both), seeds=1) == "0 (complete)"
+    assert seeds_complete(pd.DataFrame(both), seeds=3) == "0"
+    partial = both + runs("dlr", 1, "ab") + runs("icub", 1, "a")
+    assert seeds_complete(pd.DataFrame(partial), seeds=3) == "0 (seed 1: DLR complete, iCub 1)"
+    assert seeds_complete(pd.DataFrame(runs("dlr", 1, "ab")), seeds=2) == "none (seed 1: DLR complete)"

@@ -77,6 +77,27 @@ def test_table5_reads_every_finished_seed_of_the_dlr_spheres_cpg_h(tmp_path):
     assert "| small sphere | seed 0 | 0.00 | 1.00 | 11 | 3 | 4 | 3 | 4 |" in md
 
 
+
+def test_table5_ranges_over_seeds_per_sphere_and_engine():
+    """The over-seeds table: the lowest and highest of each swing number per sphere and source, one
+    number where they are equal, the seeds counted; the paper's row its own."""
+    paper = bounds.paper_table5_numbers().iloc[:1].assign(engine=None)
+    swings = [("pybullet", 0, [0.2, 1.0, 23, 0, 11, 0, 10]), ("pybullet", 1, [0.18, 1.0, 24, 0, 12, 0, 9]),
+              ("mujoco", 0, [0.1, 0.99, 7, 0, 1, 0, 0])]
+    ours = pd.DataFrame([{"object": "sphere_small", "size": "small", "shape": "sphere", "source": "run",
+                          "engine": e, "seed": k, **dict(zip(bounds.SWING_COLUMNS, v))} for e, k, v in swings])
+    t = pd.concat([paper, ours], ignore_index=True)
+    r = bounds.table5_ranges(t).set_index("source")
+    assert r["n"].to_dict() == {"paper": 1, "pybullet": 2, "mujoco": 1}
+    assert r.loc["pybullet", ["minimum_lo", "minimum_hi", "at_1_lo", "at_1_hi"]].tolist() == [0.18, 0.2, 9, 10]
+    md = bounds.table5_markdown(t)
+    assert "| small | paper (1) | 0.12 | 0.97 | 18 | 0 | 2 | 0 | 0 |" in md
+    assert "| small | pybullet (2) | 0.18–0.20 | 1.00 | 23–24 | 0 | 11–12 | 0 | 9–10 |" in md
+    assert "| small | mujoco (1) | 0.10 | 0.99 | 7 | 0 | 1 | 0 | 0 |" in md
+    one_engine = bounds.table5_ranges(pd.concat([paper, ours.iloc[:2]], ignore_index=True))
+    assert one_engine["source"].tolist() == ["paper", "ours"]
+
+
 def test_without_a_rollout_only_the_papers_rows(tmp_path):
     syn.write_run(tmp_path / "0", "dlr", "sphere", "small", "H", 0, 40, rollout_trials=[])
     t = bounds.table5_comparison(analysis.load_runs(tmp_path, quiet=True))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -52,6 +53,23 @@ def test_nothing_cites_a_document_outside_the_repository():
 
 
 FIGURES = ROOT / "analysis" / "reference" / "paper_grid_figures"
+REPRODUCTION = ROOT / "docs" / "reproduction.md"
+
+
+@pytest.mark.parametrize("engine, folder", [("MuJoCo", "paper_grid_mujoco"), ("PyBullet", "paper_grid")])
+def test_reproduction_md_status_row_is_what_grid_cost_reads_from_the_committed_runs(engine, folder):
+    p = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "grid_cost.py"),
+                        str(ROOT / "analysis" / "reference" / folder), "--seeds", "5", "--markdown", engine],
+                       capture_output=True, text=True, check=True)
+    row = p.stdout.strip()
+    doc = REPRODUCTION.read_text(encoding="utf-8")
+    assert row in doc.splitlines(), (
+        f"docs/reproduction.md's {engine} status row is not the committed runs' — "
+        f"`python benchmarks/grid_cost.py analysis/reference/{folder} --seeds 5 --markdown {engine}` prints:\n{row}")
+    finished, total = map(int, re.match(r"\| \w+ \| (\d+) of (\d+) \|", row).groups())
+    left = re.search(rf"{engine}'s other (\d+)\s+runs", doc)
+    assert (left is None) == (finished == total), "the runs still to make are named while some are, and only then"
+    assert left is None or int(left.group(1)) == total - finished
 
 
 def first_table_after(text: str, marker: str) -> list[str]:
@@ -71,9 +89,36 @@ def test_first_table_after_stops_at_the_table_end():
     ("iCub (paper's Table 3):", "final_reward.md", "### iCub — mujoco"),
     ("DLR/HIT II (paper's Table 4):", "final_reward.md", "### DLR/HIT II — mujoco"),
     ("| # | check | pybullet | mujoco |", "claims_over_seeds.md", "### The checks at each level of engine"),
+    ("| sphere | source (seeds) |", "table5.md", "Over seeds:"),
 ])
 def test_reproduction_md_quotes_the_committed_tables(doc_marker, generated, generated_marker):
-    doc = (ROOT / "docs" / "reproduction.md").read_text(encoding="utf-8")
+    doc = REPRODUCTION.read_text(encoding="utf-8")
     committed = (FIGURES / generated).read_text(encoding="utf-8")
     assert first_table_after(doc, doc_marker) == first_table_after(committed, generated_marker), (
         f"docs/reproduction.md's table after {doc_marker!r} is not {generated}'s: copy it again")
+
+
+def cells(row: str) -> list[str]:
+    return [c.strip() for c in row.strip().strip("|").split("|")]
+
+
+def test_reproduction_md_pinned_shares_are_the_committed_ones():
+    """Each column of the doc's pinned-parameter table is one engine's pinned_parameters.csv (the
+    calibrated grid's for MuJoCo and PyBullet, the free-hinge grid's), share and run count."""
+    import pandas as pd
+    table = first_table_after(REPRODUCTION.read_text(encoding="utf-8"), "| hand | CPG | MuJoCo, calibrated")
+    header, rows = cells(table[0]), [cells(r) for r in table[2:]]
+    sources = {"MuJoCo": (FIGURES, "mujoco"), "PyBullet": (FIGURES, "pybullet"),
+               "free hinge": (ROOT / "analysis" / "reference" / "free_hinge_figures", "pybullet")}
+    hands = {"iCub": "icub", "DLR/HIT II": "dlr", "DLR": "dlr"}
+    assert len(header) == 2 + len(sources) and rows
+    for col, name in enumerate(header[2:], 2):
+        folder, engine = next(v for k, v in sources.items() if name.startswith(k))
+        csv = pd.read_csv(folder / "pinned_parameters.csv")
+        csv = csv[csv["engine"] == engine].set_index(["hand", "cpg"])
+        runs = {hands[h]: int(n) for h, n in re.findall(r"(iCub|DLR) (\d+)", name)}
+        for row in rows:
+            key = (hands[row[0]], row[1])
+            assert row[col] == f"{csv.loc[key, 'pinned']:.2f}", f"{name}, {row[0]} {row[1]}: copy the csv again"
+            n = runs.get(key[0]) or int(re.search(r"(\d+) runs", name).group(1))
+            assert n == csv.loc[key, "n_runs"], f"{name}: {row[0]} {row[1]} has {csv.loc[key, 'n_runs']} runs"
