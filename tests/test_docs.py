@@ -88,6 +88,8 @@ def test_first_table_after_stops_at_the_table_end():
 @pytest.mark.parametrize("doc_marker, generated, generated_marker", [
     ("iCub (paper's Table 3):", "final_reward.md", "### iCub — mujoco"),
     ("DLR/HIT II (paper's Table 4):", "final_reward.md", "### DLR/HIT II — mujoco"),
+    ("iCub on PyBullet (paper's Table 3):", "final_reward.md", "### iCub — pybullet"),
+    ("DLR/HIT II on PyBullet (paper's Table 4):", "final_reward.md", "### DLR/HIT II — pybullet"),
     ("| # | check | pybullet | mujoco |", "claims_over_seeds.md", "### The checks at each level of engine"),
     ("| sphere | source (seeds) |", "table5.md", "Over seeds:"),
 ])
