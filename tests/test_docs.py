@@ -124,3 +124,16 @@ def test_reproduction_md_pinned_shares_are_the_committed_ones():
             assert row[col] == f"{csv.loc[key, 'pinned']:.2f}", f"{name}, {row[0]} {row[1]}: copy the csv again"
             n = runs.get(key[0]) or int(re.search(r"(\d+) runs", name).group(1))
             assert n == csv.loc[key, "n_runs"], f"{name}: {row[0]} {row[1]} has {csv.loc[key, 'n_runs']} runs"
+
+
+def test_reproduction_md_counts_the_runs_the_committed_tables_read():
+    """The runs the doc says its tables read, per engine, are the runs final_reward.csv counts."""
+    import pandas as pd
+    doc = " ".join(REPRODUCTION.read_text(encoding="utf-8").split())
+    n = pd.read_csv(FIGURES / "final_reward.csv").groupby("engine")["n"].sum()
+    said = {"mujoco": [re.search(r"reads MuJoCo's complete grid \((\d+) runs", doc),
+                       re.search(r"None of the (\d+) MuJoCo runs", doc)],
+            "pybullet": [re.search(r"and PyBullet's (\d+) \(", doc), re.search(r"nor the (\d+) PyBullet ones", doc)]}
+    for engine, matches in said.items():
+        assert all(matches), f"docs/reproduction.md no longer says how many {engine} runs it reads"
+        assert {int(m.group(1)) for m in matches} == {n[engine]}, f"{engine}: the tables read {n[engine]} runs"
