@@ -137,3 +137,19 @@ def test_reproduction_md_counts_the_runs_the_committed_tables_read():
     for engine, matches in said.items():
         assert all(matches), f"docs/reproduction.md no longer says how many {engine} runs it reads"
         assert {int(m.group(1)) for m in matches} == {n[engine]}, f"{engine}: the tables read {n[engine]} runs"
+
+
+def test_reproduction_md_falls_are_the_committed_count():
+    """The doc's falls are analysis/reference/falls.csv's (`python -m analysis.falls analysis/reference
+    --csv analysis/reference/falls.csv`), counted on the runs the committed tables read."""
+    import pandas as pd
+    doc = " ".join(REPRODUCTION.read_text(encoding="utf-8").split())
+    falls = pd.read_csv(ROOT / "analysis" / "reference" / "falls.csv").set_index("experiment")
+    n = pd.read_csv(FIGURES / "final_reward.csv").groupby("engine")["n"].sum()
+    for folder, engine in (("paper_grid_mujoco", "mujoco"), ("paper_grid", "pybullet")):
+        assert falls.loc[folder, "counted"] == n[engine], f"falls.csv counted {folder} on other runs than the tables"
+    said = re.search(r"None of the (\d+) MuJoCo runs nor the (\d+) PyBullet ones", doc)
+    assert said and falls.loc[["paper_grid_mujoco", "paper_grid"], "fell"].sum() == 0
+    total = re.search(r"Over every committed run, (\d+) of (\d+) fell", doc)
+    every = falls.loc["all (each run once)"]
+    assert total and (int(total.group(1)), int(total.group(2))) == (every["fell"], every["counted"])
