@@ -77,7 +77,6 @@ def test_table5_reads_every_finished_seed_of_the_dlr_spheres_cpg_h(tmp_path):
     assert "| small sphere | seed 0 | 0.00 | 1.00 | 11 | 3 | 4 | 3 | 4 |" in md
 
 
-
 def test_table5_ranges_over_seeds_per_sphere_and_engine():
     """The over-seeds table: the lowest and highest of each swing number per sphere and source, one
     number where they are equal, the seeds counted; the paper's row its own."""

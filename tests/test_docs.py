@@ -126,11 +126,16 @@ def test_reproduction_md_pinned_shares_are_the_committed_ones():
             assert n == csv.loc[key, "n_runs"], f"{name}: {row[0]} {row[1]} has {csv.loc[key, 'n_runs']} runs"
 
 
+def runs_the_tables_read():
+    """Per engine, the runs final_reward.csv counts (the seeds of every cell summed)."""
+    import pandas as pd
+    return pd.read_csv(FIGURES / "final_reward.csv").groupby("engine")["n"].sum()
+
+
 def test_reproduction_md_counts_the_runs_the_committed_tables_read():
     """The runs the doc says its tables read, per engine, are the runs final_reward.csv counts."""
-    import pandas as pd
     doc = " ".join(REPRODUCTION.read_text(encoding="utf-8").split())
-    n = pd.read_csv(FIGURES / "final_reward.csv").groupby("engine")["n"].sum()
+    n = runs_the_tables_read()
     said = {"mujoco": [re.search(r"reads MuJoCo's complete grid \((\d+) runs", doc),
                        re.search(r"None of the (\d+) MuJoCo runs", doc)],
             "pybullet": [re.search(r"and PyBullet's (\d+) \(", doc), re.search(r"nor the (\d+) PyBullet ones", doc)]}
@@ -143,13 +148,14 @@ def test_reproduction_md_falls_are_the_committed_count():
     """The doc's falls are analysis/reference/falls.csv's (`python -m analysis.falls analysis/reference
     --csv analysis/reference/falls.csv`), counted on the runs the committed tables read."""
     import pandas as pd
+    from analysis.falls import TOTAL
     doc = " ".join(REPRODUCTION.read_text(encoding="utf-8").split())
     falls = pd.read_csv(ROOT / "analysis" / "reference" / "falls.csv").set_index("experiment")
-    n = pd.read_csv(FIGURES / "final_reward.csv").groupby("engine")["n"].sum()
+    n = runs_the_tables_read()
     for folder, engine in (("paper_grid_mujoco", "mujoco"), ("paper_grid", "pybullet")):
         assert falls.loc[folder, "counted"] == n[engine], f"falls.csv counted {folder} on other runs than the tables"
     said = re.search(r"None of the (\d+) MuJoCo runs nor the (\d+) PyBullet ones", doc)
     assert said and falls.loc[["paper_grid_mujoco", "paper_grid"], "fell"].sum() == 0
     total = re.search(r"Over every committed run, (\d+) of (\d+) fell", doc)
-    every = falls.loc["all (each run once)"]
+    every = falls.loc[TOTAL]
     assert total and (int(total.group(1)), int(total.group(2))) == (every["fell"], every["counted"])
