@@ -126,6 +126,11 @@ def test_reproduction_md_pinned_shares_are_the_committed_ones():
             assert n == csv.loc[key, "n_runs"], f"{name}: {row[0]} {row[1]} has {csv.loc[key, 'n_runs']} runs"
 
 
+def reproduction_prose() -> str:
+    """docs/reproduction.md with its line breaks and runs of spaces as single spaces (prose wraps anywhere)."""
+    return " ".join(REPRODUCTION.read_text(encoding="utf-8").split())
+
+
 def runs_the_tables_read():
     """Per engine, the runs final_reward.csv counts (the seeds of every cell summed)."""
     import pandas as pd
@@ -134,7 +139,7 @@ def runs_the_tables_read():
 
 def test_reproduction_md_counts_the_runs_the_committed_tables_read():
     """The runs the doc says its tables read, per engine, are the runs final_reward.csv counts."""
-    doc = " ".join(REPRODUCTION.read_text(encoding="utf-8").split())
+    doc = reproduction_prose()
     n = runs_the_tables_read()
     said = {"mujoco": [re.search(r"reads MuJoCo's complete grid \((\d+) runs", doc),
                        re.search(r"None of the (\d+) MuJoCo runs", doc)],
@@ -149,7 +154,7 @@ def test_reproduction_md_falls_are_the_committed_count():
     --csv analysis/reference/falls.csv`), counted on the runs the committed tables read."""
     import pandas as pd
     from analysis.falls import TOTAL
-    doc = " ".join(REPRODUCTION.read_text(encoding="utf-8").split())
+    doc = reproduction_prose()
     falls = pd.read_csv(ROOT / "analysis" / "reference" / "falls.csv").set_index("experiment")
     n = runs_the_tables_read()
     for folder, engine in (("paper_grid_mujoco", "mujoco"), ("paper_grid", "pybullet")):
