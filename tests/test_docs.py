@@ -164,3 +164,32 @@ def test_reproduction_md_falls_are_the_committed_count():
     total = re.search(r"Over every committed run, (\d+) of (\d+) fell", doc)
     every = falls.loc[TOTAL]
     assert total and (int(total.group(1)), int(total.group(2))) == (every["fell"], every["counted"])
+
+
+def test_falls_csv_counts_every_committed_run_folder():
+    """falls.csv was counted on the run folders committed now: one row per experiment folder under
+    analysis/reference holding runs, with as many runs as the folder holds (a run committed after the
+    count makes it stale: `python -m analysis.falls analysis/reference --csv analysis/reference/falls.csv`)."""
+    import pandas as pd
+    from analysis.falls import TOTAL
+    from analysis.loading import find_run_dirs
+    reference = ROOT / "analysis" / "reference"
+    falls = pd.read_csv(reference / "falls.csv").set_index("experiment").drop(TOTAL)
+    committed = {d.name: len(find_run_dirs([d])) for d in reference.iterdir() if d.is_dir()}
+    committed = {name: n for name, n in committed.items() if n}
+    assert falls["runs"].to_dict() == committed, "falls.csv is not the committed runs' count: count them again"
+
+
+def test_reproduction_md_factorial_status_is_the_committed_runs():
+    """The PyBullet factorial's status in docs/reproduction.md (§1 of "Beyond the paper") is the number
+    of its finished runs committed under analysis/reference/opposition_vs_size: "N of its 72 runs are
+    committed" while it is under way, and no such line once all 72 are."""
+    folder = ROOT / "analysis" / "reference" / "opposition_vs_size"
+    finished = len(list(folder.rglob("result.json")))
+    said = re.search(r"(\d+) of its (\d+) runs are committed in `analysis/reference/opposition_vs_size/`",
+                     reproduction_prose())
+    if said is None:
+        assert finished == 72, f"the doc reads the factorial as complete, but {finished} of 72 runs are committed"
+    else:
+        assert (int(said.group(1)), int(said.group(2))) == (finished, 72), (
+            f"docs/reproduction.md says {said.group(1)} of the factorial's runs are committed; {finished} are")
