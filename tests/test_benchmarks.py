@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CASES = {
     "bench_physics": (["--trials", "2"], "ms"),
     "bench_learner": (["--trials", "20", "--cpgs", "S", "H"], "ms"),
-    "bench_run_loop": (["--trials", "4"], "run-loop overhead"),
+    "bench_run_loop": (["--trials", "4", "--rounds", "2"], "run-loop overhead"),
     "bench_analysis": (["--trials", "40"], "load+draw"),
     "bench_checkpoint": (["--trials", "30", "--repeat", "1"], "read npz"),
     "grid_cost": ([str(ROOT / "analysis" / "reference" / "friction"), "--seeds", "5"], "runs left"),
