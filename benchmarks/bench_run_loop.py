@@ -4,7 +4,9 @@ parquet) next to the physics, and the wall time of `+experiment=smoke`.
     python benchmarks/bench_run_loop.py [--trials N] [--rounds R]
 
 The bare loop and the whole run alternate, R rounds, and each figure is the fastest of its R: on a
-shared machine a load that comes and goes would otherwise fall on one of them only.
+shared machine a load that comes and goes would otherwise fall on one of them only. The overhead is
+the whole run's time outside Simulation.run_trial less the bare loop's, so that the physics' own
+variation (most of either time) does not enter it.
 """
 from __future__ import annotations
 
@@ -19,6 +21,32 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from cpg_lab.config.compose import compose_config  # noqa: E402
 from cpg_lab.app.experiment import Experiment, run_experiment  # noqa: E402
+from cpg_lab.sim.simulation import Simulation  # noqa: E402
+
+
+class PhysicsClock:
+    """Sums the wall time spent inside Simulation.run_trial while it is installed (a timing wrapper
+    around the real method: every call still runs the physics)."""
+
+    def __init__(self):
+        self.seconds = 0.0
+        self.calls = 0
+
+    def __enter__(self):
+        inner = self._inner = Simulation.run_trial
+
+        def timed(sim, *args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return inner(sim, *args, **kwargs)
+            finally:
+                self.seconds += time.perf_counter() - t0
+                self.calls += 1
+        Simulation.run_trial = timed
+        return self
+
+    def __exit__(self, *exc):
+        Simulation.run_trial = self._inner
 
 
 def bare_loop(overrides: list[str], n: int) -> tuple[float, float]:
@@ -26,26 +54,24 @@ def bare_loop(overrides: list[str], n: int) -> tuple[float, float]:
     exp = Experiment(compose_config(overrides))
     name = exp.train[0]
     sim, x = exp.sims[name], exp.codes[name]
-    t0 = time.perf_counter()
-    physics = 0.0
-    for _ in range(n):
-        y = exp.learner.ask(x)
-        out = exp.network.trajectory(y, steps=exp.steps, dt=exp.dt)
-        t1 = time.perf_counter()
-        rec = sim.run_trial(sim.hand.out_to_q_des(out))
-        physics += time.perf_counter() - t1
-        exp.learner.tell(sim.reward(rec))
-    bare = time.perf_counter() - t0
+    with PhysicsClock() as clock:
+        t0 = time.perf_counter()
+        for _ in range(n):
+            y = exp.learner.ask(x)
+            out = exp.network.trajectory(y, steps=exp.steps, dt=exp.dt)
+            exp.learner.tell(sim.reward(sim.run_trial(sim.hand.out_to_q_des(out))))
+        bare = time.perf_counter() - t0
     exp.close()
-    return bare, physics
+    return bare, clock.seconds
 
 
-def whole_run(overrides: list[str]) -> float:
-    """Wall s of run_experiment on the same config, every output written."""
-    with tempfile.TemporaryDirectory() as tmp:
+def whole_run(overrides: list[str]) -> tuple[float, float, int]:
+    """(wall s, s inside run_trial, run_trial calls) of run_experiment on the same config, every
+    output written."""
+    with tempfile.TemporaryDirectory() as tmp, PhysicsClock() as clock:
         t0 = time.perf_counter()
         run_experiment(compose_config(overrides), Path(tmp) / "run")
-        return time.perf_counter() - t0
+        return time.perf_counter() - t0, clock.seconds, clock.calls
 
 
 def main() -> None:
@@ -55,13 +81,13 @@ def main() -> None:
     a = ap.parse_args()
     n = a.trials
     overrides = [f"trials={n}", "checkpoint_every=50", "progress=none", "hand=dlr"]
-    bares, physics, fulls = [], [], []
+    bare, full = [], []
     for _ in range(a.rounds):
-        b, p = bare_loop(overrides, n)
-        bares.append(b)
-        physics.append(p)
-        fulls.append(whole_run(overrides))
-    bare, phys, full = min(bares), min(physics), min(fulls)
+        bare.append(bare_loop(overrides, n))
+        full.append(whole_run(overrides))
+    bare_s, full_s = min(w for w, _ in bare), min(w for w, _, _ in full)
+    bare_out, full_out = min(w - p for w, p in bare), min(w - p for w, p, _ in full)
+    physics, calls = min(p for _, p in bare), full[0][2]
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         subprocess.run([sys.executable, str(ROOT / "run.py"), "+experiment=smoke", "-m"], cwd=tmp, check=True,
@@ -69,14 +95,15 @@ def main() -> None:
         smoke = time.perf_counter() - t0
 
     per = lambda s: s / n * 1e3
-    print(f"DLR, small sphere, CPG-H, {n} trials (2 noise-free rollouts, checkpoint every 50), "
+    print(f"DLR, small sphere, CPG-H, {n} trials ({calls - n} noise-free rollouts, checkpoint every 50), "
           f"fastest of {a.rounds} rounds:")
-    print(f"  physics (run_trial)          {per(phys):7.2f} ms/trial")
-    print(f"  bare loop (+ learner, CPG)   {per(bare):7.2f} ms/trial")
-    print(f"  run_experiment (all outputs) {per(full):7.2f} ms/trial")
-    extra = full - bare - 2 * phys / n  # the two rollouts are extra physics, not overhead
-    print(f"  run-loop overhead            {per(extra):7.2f} ms/trial = {extra / phys:.1%} of the physics")
+    print(f"  physics (run_trial)          {per(physics):7.2f} ms/trial")
+    print(f"  bare loop (+ learner, CPG)   {per(bare_s):7.2f} ms/trial, {per(bare_out):5.2f} outside run_trial")
+    print(f"  run_experiment (all outputs) {per(full_s):7.2f} ms/trial, {per(full_out):5.2f} outside run_trial")
+    extra = full_out - bare_out
+    print(f"  run-loop overhead            {per(extra):7.2f} ms/trial = {extra / physics:.1%} of the physics")
     print(f"+experiment=smoke -m (4 runs, subprocess, Hydra start-up included): {smoke:.1f} s wall")
+
 
 if __name__ == "__main__":
     main()
