@@ -43,3 +43,39 @@ def test_a_run_does_not_change_with_the_blas_kernel(tmp_path, engine):
     other = run("prescott", {"OPENBLAS_CORETYPE": "Prescott"})
     assert len(default) == 12
     pd.testing.assert_frame_equal(default, other, check_exact=True)
+
+
+REFERENCE = ROOT / "analysis" / "reference"
+
+
+def icub_runs_before_exact() -> int:
+    """How many of the PyBullet grid's iCub runs, the first by start time, predate cpg_lab/exact.py
+    (docs/reproduction.md, "Status", says so; they reproduce only on the machine they ran on)."""
+    import re
+    doc = " ".join((ROOT / "docs" / "reproduction.md").read_text(encoding="utf-8").split())
+    said = re.search(r"predate `cpg_lab/exact.py` \(the DLR's \d+ of seed 0 and the iCub's first (\d+)\)", doc)
+    assert said, "docs/reproduction.md no longer says which PyBullet grid runs predate cpg_lab/exact.py"
+    return int(said.group(1))
+
+
+def test_committed_twins_made_in_other_sweeps_and_sessions_are_equal_bit_for_bit():
+    """The size × opposition factorial's cells at the iCub's own size with its thumb active are the
+    grid's iCub config (only their sweep differs): each committed twin pair, run by different sweeps
+    in different sessions (some resumed from a checkpoint), is equal in every column of every committed
+    trial row and in its final rewards — but where the grid's run predates cpg_lab/exact.py."""
+    import json
+    grid = REFERENCE / "paper_grid" / "paper_icub"
+    started = sorted((json.loads(f.read_text())["started_at"], f.parent.name) for f in grid.glob("*/result.json"))
+    before_exact = {name for _, name in started[:icub_runs_before_exact()]}
+    twins = sorted((REFERENCE / "opposition_vs_size" / "opposition_vs_size").glob(
+        "cpg=*,hand.scale=1.0,hand.thumb.opposition=active,object=*,seed=*"))
+    equal, apart = [], []
+    for run in twins:
+        name = run.name.replace(",hand.scale=1.0,hand.thumb.opposition=active", "")
+        ours, theirs = (json.loads((d / "result.json").read_text()) for d in (run, grid / name))
+        same = all(ours[k] == theirs[k] for k in ("final_reward", "final_reward_eval", "trials")) and \
+            pd.read_parquet(run / "trials.parquet").equals(pd.read_parquet(grid / name / "trials.parquet"))
+        (equal if same else apart).append(name)
+    assert equal, "no committed twin to compare"
+    assert set(apart) <= before_exact, (
+        f"runs made after cpg_lab/exact.py that do not reproduce: {sorted(set(apart) - before_exact)}")
