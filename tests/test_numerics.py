@@ -62,7 +62,7 @@ def test_committed_twins_made_in_other_sweeps_and_sessions_are_equal_bit_for_bit
     """The size × opposition factorial's cells at the iCub's own size with its thumb active are the
     grid's iCub config (only their sweep differs): each committed twin pair, run by different sweeps
     in different sessions (some resumed from a checkpoint), is equal in every column of every committed
-    trial row and in its final rewards — but where the grid's run predates cpg_lab/exact.py."""
+    trial row and in its final rewards — except where the grid's run predates cpg_lab/exact.py."""
     import json
     grid = REFERENCE / "paper_grid" / "paper_icub"
     started = sorted((json.loads(f.read_text())["started_at"], f.parent.name) for f in grid.glob("*/result.json"))
