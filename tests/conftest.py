@@ -13,6 +13,12 @@ from cpg_lab.config.compose import CONF, compose_config  # noqa: F401 - the test
 ROOT = Path(__file__).resolve().parents[1]
 HANDS = ("icub", "dlr")
 OBJECTS = tuple(sorted(p.stem for p in (CONF / "object").glob("*.yaml")))
+REPRODUCTION = ROOT / "docs" / "reproduction.md"
+
+
+def reproduction_prose() -> str:
+    """docs/reproduction.md with its line breaks and runs of spaces as single spaces (prose wraps anywhere)."""
+    return " ".join(REPRODUCTION.read_text(encoding="utf-8").split())
 
 
 @pytest.fixture

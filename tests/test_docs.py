@@ -3,12 +3,15 @@ cites a document the repository does not contain (a contract outside it, a numbe
 the tables docs/reproduction.md quotes from the committed analysis are the committed ones."""
 from __future__ import annotations
 
+import math
 import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+
+from conftest import CONF, REPRODUCTION, reproduction_prose
 
 ROOT = Path(__file__).resolve().parents[1]
 LINK = re.compile(r"\]\(([^)\s#]+)(?:#[^)]*)?\)")
@@ -53,7 +56,6 @@ def test_nothing_cites_a_document_outside_the_repository():
 
 
 FIGURES = ROOT / "analysis" / "reference" / "paper_grid_figures"
-REPRODUCTION = ROOT / "docs" / "reproduction.md"
 
 
 @pytest.mark.parametrize("engine, folder", [("MuJoCo", "paper_grid_mujoco"), ("PyBullet", "paper_grid")])
@@ -126,11 +128,6 @@ def test_reproduction_md_pinned_shares_are_the_committed_ones():
             assert n == csv.loc[key, "n_runs"], f"{name}: {row[0]} {row[1]} has {csv.loc[key, 'n_runs']} runs"
 
 
-def reproduction_prose() -> str:
-    """docs/reproduction.md with its line breaks and runs of spaces as single spaces (prose wraps anywhere)."""
-    return " ".join(REPRODUCTION.read_text(encoding="utf-8").split())
-
-
 def runs_the_tables_read():
     """Per engine, the runs final_reward.csv counts (the seeds of every cell summed)."""
     import pandas as pd
@@ -180,16 +177,26 @@ def test_falls_csv_counts_every_committed_run_folder():
     assert falls["runs"].to_dict() == committed, "falls.csv is not the committed runs' count: count them again"
 
 
+def sweep_runs(experiment: str) -> int:
+    """How many runs `+experiment=<experiment> -m` makes: the product of the value lists its file
+    gives the sweeper."""
+    from omegaconf import OmegaConf
+    params = OmegaConf.load(CONF / "experiment" / f"{experiment}.yaml").hydra.sweeper.params
+    return math.prod(len(str(v).split(",")) for v in params.values())
+
+
 def test_reproduction_md_factorial_status_is_the_committed_runs():
     """The PyBullet factorial's status in docs/reproduction.md (§1 of "Beyond the paper") is the number
-    of its finished runs committed under analysis/reference/opposition_vs_size: "N of its 72 runs are
-    committed" while it is under way, and no such line once all 72 are."""
+    of its finished runs committed under analysis/reference/opposition_vs_size: "N of its M runs are
+    committed" (M the experiment's sweep) while it is under way, and no such line once all M are."""
     folder = ROOT / "analysis" / "reference" / "opposition_vs_size"
-    finished = len(list(folder.rglob("result.json")))
+    finished, total = len(list(folder.rglob("result.json"))), sweep_runs("opposition_vs_size")
     said = re.search(r"(\d+) of its (\d+) runs are committed in `analysis/reference/opposition_vs_size/`",
                      reproduction_prose())
     if said is None:
-        assert finished == 72, f"the doc reads the factorial as complete, but {finished} of 72 runs are committed"
+        assert finished == total, (
+            f"the doc reads the factorial as complete, but {finished} of {total} runs are committed")
     else:
-        assert (int(said.group(1)), int(said.group(2))) == (finished, 72), (
-            f"docs/reproduction.md says {said.group(1)} of the factorial's runs are committed; {finished} are")
+        assert (int(said.group(1)), int(said.group(2))) == (finished, total), (
+            f"docs/reproduction.md says {said.group(1)} of {said.group(2)} of the factorial's runs are committed; "
+            f"{finished} of {total} are")

@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from conftest import reproduction_prose
 from cpg_lab import exact
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,16 +53,16 @@ def icub_runs_before_exact() -> int:
     """How many of the PyBullet grid's iCub runs, the first by start time, predate cpg_lab/exact.py
     (docs/reproduction.md, "Status", says so; they reproduce only on the machine they ran on)."""
     import re
-    doc = " ".join((ROOT / "docs" / "reproduction.md").read_text(encoding="utf-8").split())
-    said = re.search(r"predate `cpg_lab/exact.py` \(the DLR's \d+ of seed 0 and the iCub's first (\d+)\)", doc)
+    said = re.search(r"predate `cpg_lab/exact.py` \(the DLR's \d+ of seed 0 and the iCub's first (\d+)\)",
+                     reproduction_prose())
     assert said, "docs/reproduction.md no longer says which PyBullet grid runs predate cpg_lab/exact.py"
     return int(said.group(1))
 
 
-def test_committed_twins_made_in_other_sweeps_and_sessions_are_equal_bit_for_bit():
+def test_committed_twins_made_by_another_sweep_days_later_are_equal_bit_for_bit():
     """The size × opposition factorial's cells at the iCub's own size with its thumb active are the
     grid's iCub config (only their sweep differs): each committed twin pair, run by different sweeps
-    in different sessions (some resumed from a checkpoint), is equal in every column of every committed
+    days apart (some resumed from a checkpoint), is equal in every column of every committed
     trial row and in its final rewards — except where the grid's run predates cpg_lab/exact.py."""
     import json
     grid = REFERENCE / "paper_grid" / "paper_icub"
