@@ -4,6 +4,7 @@ conf/experiment/opposition_vs_size.yaml) separates the two.
 
     t = factorial_table(runs)        # tidy: cells (n, mean, std, 95% CI) + effects (95% CI)
     fig = plot_interaction(t)        # interaction plot: x = size, a line per opposition level
+    verdict(t)                       # "size, not opposition", ...: the pooled intervals' answer
 
 Statistics (docs/analysis.md, "Size × opposition factorial"):
 
@@ -291,6 +292,32 @@ def factorial_hands(runs, factors=FACTORS) -> list:
     return sorted(out, key=hand_order)
 
 
+def _excludes_zero(e) -> bool:
+    return bool(e["ci_hi"] < 0 or e["ci_lo"] > 0)
+
+
+def verdict(table: pd.DataFrame, hand="icub") -> str | None:
+    """The factorial's answer for ``hand``, by the rule fixed before the calibrated factorial ran
+    (docs/reproduction.md, "Beyond the paper", §1), on the pooled main effects' 95% Welch intervals:
+    "size, not opposition" where size's interval lies below 0 (the DLR's size worse) and
+    opposition's contains 0; "opposition, not size" where opposition's excludes 0 and size's
+    contains it; "both" where neither contains 0; "neither" where both do. An interval above 0 (the
+    bigger hand, or the fixed thumb, better) is named as such. None without the two pooled main
+    effects (not the 2 × 2 of ``FACTORS``, or no complete block)."""
+    fa, fb = FACTORS
+    eff = table[(table["kind"] == "effect") & (table["hand"] == hand) & (table["object"] == POOLED)]
+    eff = eff.set_index("effect")
+    if not {fa, fb} <= set(eff.index) or not np.isfinite(eff.loc[[fa, fb], "ci_lo"]).all():
+        return None
+    size, opposition = eff.loc[fa], eff.loc[fb]
+    words = {(True, False): "size, not opposition", (False, True): "opposition, not size",
+             (True, True): "both", (False, False): "neither"}
+    out = words[(_excludes_zero(size), _excludes_zero(opposition))]
+    better = [what for e, what in ((size, "the DLR's size"), (opposition, "the fixed thumb"))
+              if e["ci_lo"] > 0]
+    return out + (f" ({' and '.join(better)} better)" if better else "")
+
+
 # --- the interaction plot ---------------------------------------------------------------------
 
 LINE_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange")
@@ -418,6 +445,9 @@ def to_markdown(table: pd.DataFrame, level: float = 0.95) -> str:
             inter = effs.loc[effs["effect"] == f"{fa}:{fb}", "contrast"]
             if len(inter):
                 lines += ["", f"interaction = {inter.iloc[0]}."]
+            answer = verdict(table, hand) if (fa, fb) == FACTORS else None
+            if answer:
+                lines += ["", f"Pooled, by the rule of `analysis.factorial.verdict`: **{answer}**."]
         lines.append("")
     lines.append("A run's final reward is the mean reward over its last 5% of trials; finished runs "
                  "only. Cell CI: Student t (df n − 1). Effects: linear contrasts of the cell means "

@@ -200,3 +200,41 @@ def test_reproduction_md_factorial_status_is_the_committed_runs():
         assert (int(said.group(1)), int(said.group(2))) == (finished, total), (
             f"docs/reproduction.md says {said.group(1)} of {said.group(2)} of the factorial's runs are committed; "
             f"{finished} of {total} are")
+
+
+BEYOND = ROOT / "analysis" / "reference" / "beyond_figures"
+FACTORIALS = {   # the doc's name for each size × opposition factorial: where its committed tables are
+    "MuJoCo": BEYOND / "opposition_vs_size_mujoco",
+    "PyBullet": BEYOND / "opposition_vs_size",
+    "the free hinge": BEYOND,
+}
+
+
+def test_reproduction_md_factorial_rows_and_answers_are_the_committed_tables():
+    """Each factorial's row of the doc's pooled table is the pooled row of its committed factorial.md,
+    and the answer the doc gives it ("**On MuJoCo: size, not opposition**") is the one that file
+    states, `analysis.factorial.verdict` of its factorial.csv. A factorial with no committed tables
+    yet is one the doc still reports under way."""
+    import pandas as pd
+    from analysis import factorial as fx
+    text = REPRODUCTION.read_text(encoding="utf-8")
+    rows = [cells(r) for r in first_table_after(text, "| pooled over the six blocks |")[2:]]
+    labels = {"MuJoCo": "MuJoCo, calibrated hinge", "PyBullet": "PyBullet, calibrated hinge",
+              "the free hinge": "PyBullet, free hinge"}
+    for where, folder in FACTORIALS.items():
+        row = [r for r in rows if r[0].startswith(labels[where])]
+        if not (folder / "factorial.md").is_file():
+            assert not row and re.search(r"\d+ of its \d+ runs are committed", reproduction_prose()), (
+                f"{folder.relative_to(ROOT)} has no factorial.md, yet the doc reports {where}'s factorial")
+            continue
+        md = (folder / "factorial.md").read_text(encoding="utf-8")
+        pooled = next(cells(r) for r in first_table_after(md, "Final reward per cell") if r.startswith("| pooled |"))
+        assert len(row) == 1, f"the doc's pooled table has no single row for {where}'s factorial"
+        assert row[0][1:] == [re.sub(r" \(n=\d+\)$", "", c) for c in pooled[2:]], (
+            f"docs/reproduction.md's pooled row for {where} is not {folder.relative_to(ROOT)}/factorial.md's")
+        n = re.search(r"n=(\d+) each", row[0][0])
+        assert n is None or all(c.endswith(f"(n={n.group(1)})") for c in pooled[2:]), f"{where}: n is not {n}"
+        answer = fx.verdict(pd.read_csv(folder / "factorial.csv"))
+        assert f"`analysis.factorial.verdict`: **{answer}**." in md, f"{folder} factorial.md: draw it again"
+        assert f"**On {where}: {answer}" in reproduction_prose(), (
+            f"docs/reproduction.md does not give {where}'s factorial the rule's answer, {answer!r}")

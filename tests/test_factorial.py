@@ -206,6 +206,29 @@ def test_missing_cell_gives_no_effect_and_is_left_out_of_the_pool(fact_runs):
     assert _row(t, "all", "all", "hand_scale")["n_blocks"] == 3
 
 
+def _with_pooled(t, effect, lo, hi):
+    """``t`` with the pooled ``effect``'s interval set to [lo, hi] (its estimate at the middle)."""
+    t = t.copy()
+    at = (t["kind"] == "effect") & (t["object"] == "all") & (t["effect"] == effect)
+    t.loc[at, ["ci_lo", "ci_hi", "mean"]] = lo, hi, (lo + hi) / 2
+    return t
+
+
+def test_verdict_applies_the_rule_to_the_pooled_intervals(table):
+    assert fx.verdict(table) == "size, not opposition"       # size −0.9, opposition 0 by construction
+    outcomes = {((-1.0, -0.5), (-0.3, 0.4)): "size, not opposition",
+                ((-0.2, 0.5), (-0.9, -0.1)): "opposition, not size",
+                ((-0.2, 0.5), (-0.3, 0.4)): "neither",
+                ((-1.0, -0.5), (0.2, 0.6)): "both (the fixed thumb better)",
+                ((0.1, 0.5), (-0.3, 0.4)): "size, not opposition (the DLR's size better)"}
+    for (size, opposition), said in outcomes.items():
+        t = _with_pooled(_with_pooled(table, "hand_scale", *size), "opposition", *opposition)
+        assert fx.verdict(t) == said, (size, opposition)
+    assert fx.verdict(table, hand="dlr") is None                # no such hand in the table
+    one_seed = table[table["kind"] == "cell"]                   # no effect rows: no answer
+    assert fx.verdict(one_seed) is None
+
+
 # --- the plot ---------------------------------------------------------------------------------
 
 def test_interaction_plot_panels_lines_labels(table):
@@ -263,6 +286,7 @@ def test_draw_all_writes_the_factorial(fact_runs, tmp_path):
     assert md.startswith("### iCub — size × thumb opposition")
     assert "| iCub size, opposition active |" in md and "| interaction |" in md
     assert "| pooled | all |" in md and "1 unfinished" in md and "Welch" in md
+    assert "`analysis.factorial.verdict`: **size, not opposition**." in md
 
 
 @pytest.mark.slow
