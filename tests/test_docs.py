@@ -238,3 +238,39 @@ def test_reproduction_md_factorial_rows_and_answers_are_the_committed_tables():
         assert f"`analysis.factorial.verdict`: **{answer}**." in md, f"{folder} factorial.md: draw it again"
         assert f"**On {where}: {answer}" in reproduction_prose(), (
             f"docs/reproduction.md does not give {where}'s factorial the rule's answer, {answer!r}")
+
+
+GAP = re.compile(r"gap the two factors make, on (\w+): the real DLR/HIT II averages ([\d.]+) on the same six "
+                 r"blocks \(the grid, 5 seeds\) against the real iCub's ([\d.]+), a ([\d.]+)× gap; the iCub "
+                 r"model made DLR-sized with a fixed thumb gives ([\d.]+)× \(([\d.]+) → ([\d.]+)\): about "
+                 r"(\d+)% of the gap on a log scale")
+
+
+def test_reproduction_md_gap_shares_are_the_committed_grid_and_factorial():
+    """"How much of the real hands' gap the two factors make" on each calibrated engine: the real hands'
+    means over the factorial's six object × CPG blocks are the committed grid's (result.json's final
+    rewards, every seed), the model's are the factorial's pooled cells, and the share is the log ratio."""
+    import json
+    import pandas as pd
+    grids = {"MuJoCo": "paper_grid_mujoco", "PyBullet": "paper_grid"}
+    found = GAP.findall(reproduction_prose())
+    assert "MuJoCo" in {f[0] for f in found}, "the doc's gap-share sentence for MuJoCo is not found"
+    for engine, dlr, icub, gap, model_gap, model_icub, model_dlr, share in found:
+        table = pd.read_csv(FACTORIALS[engine] / "factorial.csv")
+        blocks = table[(table["kind"] == "cell") & (table["object"] != "all")][["object", "cpg"]].drop_duplicates()
+        assert len(blocks) == 6
+        real = {}
+        for hand in ("dlr", "icub"):
+            means = []
+            for obj, cpg in blocks.itertuples(index=False):
+                runs = list((ROOT / "analysis" / "reference" / grids[engine]).glob(
+                    f"paper_{hand}*/cpg={cpg},object={obj},seed=*/result.json"))
+                assert len(runs) == 5, (engine, hand, obj, cpg)
+                means.append(sum(json.loads(r.read_text())["final_reward"] for r in runs) / 5)
+            real[hand] = sum(means) / 6
+        assert (dlr, icub) == (f"{real['dlr']:.2f}", f"{real['icub']:.2f}"), engine
+        pooled = table[(table["kind"] == "cell") & (table["object"] == "all")].set_index(["hand_scale", "opposition"])
+        m_icub, m_dlr = pooled.loc[(1.0, "active"), "mean"], pooled.loc[(1.62, "fixed"), "mean"]
+        assert (model_icub, model_dlr) == (f"{m_icub:.2f}", f"{m_dlr:.2f}"), engine
+        assert (gap, model_gap) == (f"{real['icub'] / real['dlr']:.1f}", f"{m_icub / m_dlr:.1f}"), engine
+        assert int(share) == round(100 * math.log(m_icub / m_dlr) / math.log(real["icub"] / real["dlr"])), engine
