@@ -132,7 +132,7 @@ def final_reward(rewards: np.ndarray, fraction: float = FINAL_FRACTION, trials_i
 # ---------------------------------------------------------------------- result.json
 RESULT_KEYS = ("schema_version", "final_reward", "final_reward_eval", "final_reward_eval_by_object",
                "trained_on", "held_out", "final_trials", "trials", "hand", "object", "cpg", "learner",
-               "seed", "wall_time_s", "pid", "started_at", "finished_at")
+               "seed", "wall_time_s", "pid", "started_at", "finished_at", "code")
 
 
 def result_version(result: dict) -> int:

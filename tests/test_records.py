@@ -11,6 +11,7 @@ import pytest
 
 from conftest import ROOT
 from cpg_lab import records
+from cpg_lab.app.code_version import code_version
 from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.sim.simulation import Simulation
 
@@ -32,6 +33,7 @@ def test_a_run_reads_back_through_the_contract(run_folder):
     run = records.read_run(run_folder)
     assert run.finished and run.result["schema_version"] == records.SCHEMA_VERSION
     assert set(run.result) == set(records.RESULT_KEYS)
+    assert run.result["code"] == code_version()            # the checkout the run was made from
     assert run.config.learner.eta_actor == 0.1 and run.config.cpg.name == "C"  # defaults filled
     assert list(run.trials[records.TRIAL]) == [0, 1, 2, 3]
     # the run's own final fraction: the last 2 of 4 trials, in result.json and in the reader alike

@@ -14,6 +14,7 @@ import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from cpg_lab import records
+from cpg_lab.app.code_version import code_version
 from cpg_lab.app.lock import RunLock
 from cpg_lab.app.outputs import RunFolder, atomic_write_bytes
 from cpg_lab.app.stops import RunStopped, StopSignals, signal_name
@@ -287,7 +288,7 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
                               "to restart this run from trial 0") from None
         start, evals = int(state["next_trial"]), _evals_from_plain(state["evals"])
         log.info("resuming %s at trial %d of %d", run_dir, start, trials)
-    started_at = time.time()
+    started_at, code = time.time(), code_version()
     bar, mode = _progress(cfg, start, trials)
     t0 = time.perf_counter()
     wall_before = float(state["wall_time_s"]) if state else 0.0
@@ -347,6 +348,7 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
         "wall_time_s": wall_before + time.perf_counter() - t0,
         # Where and when this process ran (the launcher tests read them; not part of the science).
         "pid": os.getpid(), "started_at": started_at, "finished_at": time.time(),
+        "code": code,  # the code that ran this process's trials (cpg_lab/app/code_version.py)
     }
     folder.write_result(result)
     log.info("finished %s: final reward %.3f (mean of the last %d trials), noise-free %.3f",
