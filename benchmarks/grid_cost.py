@@ -116,21 +116,22 @@ def main() -> int:
     if a.markdown is not None:
         print(status_row(c, a.seeds, a.markdown, a.cores))
         return 0
-    print(f"{'experiment':<22}{'hand':<6}{'seeds':<8}{'runs':>5}{'core-h':>8}{'min s':>7}{'median s':>9}"
+    e = max(22, c["experiment"].str.len().max() + 2)   # the experiment column fits its longest name
+    print(f"{'experiment':<{e}}{'hand':<6}{'seeds':<8}{'runs':>5}{'core-h':>8}{'min s':>7}{'median s':>9}"
           f"{'max s':>7}{f'wall h on {a.cores}':>13}")
     for (exp, hand), g in list(c.groupby(["experiment", "hand"])) + [(("all", ""), c)]:
         w = g["wall_s"].to_numpy(dtype=float)
         seeds = ",".join(str(s) for s in sorted(g["seed"].unique()))
-        print(f"{exp:<22}{hand:<6}{seeds:<8}{len(w):>5}{w.sum() / 3600:>8.2f}{w.min():>7.0f}"
+        print(f"{exp:<{e}}{hand:<6}{seeds:<8}{len(w):>5}{w.sum() / 3600:>8.2f}{w.min():>7.0f}"
               f"{np.median(w):>9.0f}{w.max():>7.0f}{w.sum() / 3600 / a.cores:>13.2f}")
     if a.seeds is not None:
         r = remaining(c, a.seeds)
         total = {"experiment": "all", "hand": "", "runs_left": r["runs_left"].sum(),
                  "core_s_left": r["core_s_left"].sum()}
         print(f"\nleft for seeds 0-{a.seeds - 1} on every cell seen (each run at its cell's mean so far):")
-        print(f"{'experiment':<22}{'hand':<6}{'runs left':>10}{'core-h':>8}{f'wall h on {a.cores}':>13}")
+        print(f"{'experiment':<{e}}{'hand':<6}{'runs left':>10}{'core-h':>8}{f'wall h on {a.cores}':>13}")
         for row in pd.concat([r, pd.DataFrame([total])], ignore_index=True).itertuples():
-            print(f"{row.experiment:<22}{row.hand:<6}{row.runs_left:>10}{row.core_s_left / 3600:>8.2f}"
+            print(f"{row.experiment:<{e}}{row.hand:<6}{row.runs_left:>10}{row.core_s_left / 3600:>8.2f}"
                   f"{row.core_s_left / 3600 / a.cores:>13.2f}")
     return 0
 
