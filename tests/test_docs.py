@@ -11,9 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from conftest import CONF, REPRODUCTION, reproduction_prose
+from conftest import CONF, REPRODUCTION, ROOT, reproduction_prose
 
-ROOT = Path(__file__).resolve().parents[1]
 LINK = re.compile(r"\]\(([^)\s#]+)(?:#[^)]*)?\)")
 OUTSIDE = re.compile(r"\bSPEC\b|\b[Ii]ssues? ?#?\d+")
 
@@ -203,10 +202,10 @@ def test_reproduction_md_factorial_status_is_the_committed_runs():
 
 
 BEYOND = ROOT / "analysis" / "reference" / "beyond_figures"
-FACTORIALS = {   # the doc's name for each size × opposition factorial: where its committed tables are
-    "MuJoCo": BEYOND / "opposition_vs_size_mujoco",
-    "PyBullet": BEYOND / "opposition_vs_size",
-    "the free hinge": BEYOND,
+FACTORIALS = {   # the doc's name for each size × opposition factorial: its pooled-table row, its committed tables
+    "MuJoCo": ("MuJoCo, calibrated hinge", BEYOND / "opposition_vs_size_mujoco"),
+    "PyBullet": ("PyBullet, calibrated hinge", BEYOND / "opposition_vs_size"),
+    "the free hinge": ("PyBullet, free hinge", BEYOND),
 }
 
 
@@ -217,14 +216,12 @@ def test_reproduction_md_factorial_rows_and_answers_are_the_committed_tables():
     yet is one the doc still reports under way."""
     import pandas as pd
     from analysis import factorial as fx
-    text = REPRODUCTION.read_text(encoding="utf-8")
+    text, prose = REPRODUCTION.read_text(encoding="utf-8"), reproduction_prose()
     rows = [cells(r) for r in first_table_after(text, "| pooled over the six blocks |")[2:]]
-    labels = {"MuJoCo": "MuJoCo, calibrated hinge", "PyBullet": "PyBullet, calibrated hinge",
-              "the free hinge": "PyBullet, free hinge"}
-    for where, folder in FACTORIALS.items():
-        row = [r for r in rows if r[0].startswith(labels[where])]
+    for where, (label, folder) in FACTORIALS.items():
+        row = [r for r in rows if r[0].startswith(label)]
         if not (folder / "factorial.md").is_file():
-            assert not row and re.search(r"\d+ of its \d+ runs are committed", reproduction_prose()), (
+            assert not row and re.search(r"\d+ of its \d+ runs are committed", prose), (
                 f"{folder.relative_to(ROOT)} has no factorial.md, yet the doc reports {where}'s factorial")
             continue
         md = (folder / "factorial.md").read_text(encoding="utf-8")
@@ -236,7 +233,7 @@ def test_reproduction_md_factorial_rows_and_answers_are_the_committed_tables():
         assert n is None or all(c.endswith(f"(n={n.group(1)})") for c in pooled[2:]), f"{where}: n is not {n}"
         answer = fx.verdict(pd.read_csv(folder / "factorial.csv"))
         assert f"`analysis.factorial.verdict`: **{answer}**." in md, f"{folder} factorial.md: draw it again"
-        assert f"**On {where}: {answer}" in reproduction_prose(), (
+        assert f"**On {where}: {answer}" in prose, (
             f"docs/reproduction.md does not give {where}'s factorial the rule's answer, {answer!r}")
 
 
@@ -250,14 +247,16 @@ def test_reproduction_md_gap_shares_are_the_committed_grid_and_factorial():
     """"How much of the real hands' gap the two factors make" on each calibrated engine: the real hands'
     means over the factorial's six object × CPG blocks are the committed grid's (result.json's final
     rewards, every seed), the model's are the factorial's pooled cells, and the share is the log ratio."""
-    import json
     import pandas as pd
+    from analysis import factorial as fx
+    from cpg_lab.records import read_result
     grids = {"MuJoCo": "paper_grid_mujoco", "PyBullet": "paper_grid"}
     found = GAP.findall(reproduction_prose())
     assert "MuJoCo" in {f[0] for f in found}, "the doc's gap-share sentence for MuJoCo is not found"
     for engine, dlr, icub, gap, model_gap, model_icub, model_dlr, share in found:
-        table = pd.read_csv(FACTORIALS[engine] / "factorial.csv")
-        blocks = table[(table["kind"] == "cell") & (table["object"] != "all")][["object", "cpg"]].drop_duplicates()
+        table = pd.read_csv(FACTORIALS[engine][1] / "factorial.csv")
+        cell_rows = table[table["kind"] == "cell"]
+        blocks = cell_rows[cell_rows["object"] != fx.POOLED][["object", "cpg"]].drop_duplicates()
         assert len(blocks) == 6
         real = {}
         for hand in ("dlr", "icub"):
@@ -266,11 +265,11 @@ def test_reproduction_md_gap_shares_are_the_committed_grid_and_factorial():
                 runs = list((ROOT / "analysis" / "reference" / grids[engine]).glob(
                     f"paper_{hand}*/cpg={cpg},object={obj},seed=*/result.json"))
                 assert len(runs) == 5, (engine, hand, obj, cpg)
-                means.append(sum(json.loads(r.read_text())["final_reward"] for r in runs) / 5)
+                means.append(sum(read_result(r.parent)["final_reward"] for r in runs) / 5)
             real[hand] = sum(means) / 6
         assert (dlr, icub) == (f"{real['dlr']:.2f}", f"{real['icub']:.2f}"), engine
-        pooled = table[(table["kind"] == "cell") & (table["object"] == "all")].set_index(["hand_scale", "opposition"])
-        m_icub, m_dlr = pooled.loc[(1.0, "active"), "mean"], pooled.loc[(1.62, "fixed"), "mean"]
+        pooled = cell_rows[cell_rows["object"] == fx.POOLED].set_index(["hand_scale", "opposition"])
+        m_icub, m_dlr = pooled.loc[(1.0, "active"), "mean"], pooled.loc[(fx.DLR_OVER_ICUB, "fixed"), "mean"]
         assert (model_icub, model_dlr) == (f"{m_icub:.2f}", f"{m_dlr:.2f}"), engine
         assert (gap, model_gap) == (f"{real['icub'] / real['dlr']:.1f}", f"{m_icub / m_dlr:.1f}"), engine
         assert int(share) == round(100 * math.log(m_icub / m_dlr) / math.log(real["icub"] / real["dlr"])), engine
