@@ -6,9 +6,9 @@ for the out vector (Eq 4, in [0, 1] of the joint's range) a sample ≤ 0.05 or �
 parameter its learner output y (which maps linearly onto the parameter's range, docs/cpg_and_learner.md)
 ≤ 0.05 or ≥ 0.95. ``at_0`` / ``at_1`` count the samples exactly at an end (the oscillator's clip).
 
-Table 5 (DLR/HIT II, index PIP, the three spheres) is one swing of out from a peak to the next: per
+Table 5 (DLR/HIT II, index PIP, the three spheres) is one swing of out, one period from a peak: per
 sphere the paper's 18 samples, and ours from the last (noise-free) rollout of every finished run of the
-same cell (``selection.out_vector_cell``: DLR, spheres, CPG-H), one swing after the transient
+same cell (``selection.out_vector_cell``: DLR, spheres, CPG-H), one period after the transient
 (``measures.one_swing``, as out_vector.csv).
 
 A run's learned parameters: the y of its last rollout (the JSON beside it, noise-free) where it has one;
@@ -94,9 +94,9 @@ def table5_comparison(runs: Runs, slot: str = "FE_I", skip: int = 100) -> pd.Dat
 
 def table5_markdown(t: pd.DataFrame) -> str:
     a = t.attrs
-    lines = [f"Table 5 number for number: one swing of out.{a.get('slot', 'FE_I')} (peak to peak), the paper's "
-             f"(DLR/HIT II, index PIP) beside ours ({hand_label(a.get('hand'))}, {cpg_label(a.get('cpg'))}, the "
-             "last noise-free rollout of each seed).", "",
+    lines = [f"Table 5 number for number: one swing of out.{a.get('slot', 'FE_I')} (one period from a peak), "
+             f"the paper's (DLR/HIT II, index PIP) beside ours ({hand_label(a.get('hand'))}, "
+             f"{cpg_label(a.get('cpg'))}, the last noise-free rollout of each seed).", "",
              f"| object | source | minimum | maximum | samples per swing | within {NEAR_BOUND:.0%} of 0 | "
              f"within {NEAR_BOUND:.0%} of 1 | at 0 | at 1 |", "|---" * 9 + "|"]
     keys = varying_split_keys(t[t["source"] != "paper"])

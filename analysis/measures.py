@@ -72,19 +72,28 @@ def finger_use_data(runs: Runs) -> pd.DataFrame:
 SETTLED_FRACTION = 0.5   # the rhythm is read on a rollout's second half: phases lock in ~200 steps (docs/cpg_and_learner.md)
 
 
+def mean_upcrossings(x: np.ndarray, t: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Where ``x`` rises through its own mean: (index of the sample before each crossing, the crossing's
+    time, interpolated linearly between that sample and the next). ``t`` defaults to the sample index,
+    so the times are then fractional sample positions."""
+    x = np.asarray(x, dtype=float)
+    t = np.arange(len(x), dtype=float) if t is None else np.asarray(t, dtype=float)
+    x = x - np.mean(x)
+    up = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))
+    return up, t[up] + (t[up + 1] - t[up]) * (-x[up]) / (x[up + 1] - x[up])
+
+
 def rhythm(out: np.ndarray, t: np.ndarray) -> tuple[float, float, float]:
     """(centre, amplitude, frequency in Hz) of one CPG output ``out`` (the out vector of Eq. 3, in
     [0, 1] of the joint's range) sampled at times ``t``. The whole cycles lie between its first and
-    last upward crossing of its mean: frequency = their number over the time between those crossings
-    (interpolated linearly), centre = the mean over them (over all of ``out`` with fewer than two
+    last upward crossing of its mean (``mean_upcrossings``): frequency = their number over the time
+    between those crossings, centre = the mean over them (over all of ``out`` with fewer than two
     crossings, then frequency NaN: no rhythm); amplitude = half the peak-to-peak."""
-    out, t = np.asarray(out, dtype=float), np.asarray(t, dtype=float)
+    out = np.asarray(out, dtype=float)
     amplitude = float(np.ptp(out) / 2)
-    x = out - np.mean(out)
-    up = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))
+    up, tc = mean_upcrossings(out, t)
     if len(up) < 2:
         return float(np.mean(out)), amplitude, float("nan")
-    tc = t[up] + (t[up + 1] - t[up]) * (-x[up]) / (x[up + 1] - x[up])
     return float(np.mean(out[up[0] + 1:up[-1] + 1])), amplitude, float((len(tc) - 1) / (tc[-1] - tc[0]))
 
 
@@ -114,16 +123,32 @@ def slot_label(slot, opposition=None) -> str:
     return slot
 
 
+def period_samples(out: np.ndarray, skip: int = 100) -> float:
+    """The period of ``out`` in samples after ``skip`` transient steps: the mean spacing of its
+    successive upward crossings of its mean (``mean_upcrossings``); NaN with fewer than two (no rhythm).
+    A clip at 1, or a small bump that stays on one side of the mean, adds no crossing: the period holds."""
+    _up, tc = mean_upcrossings(np.asarray(out, dtype=float)[skip:])
+    return float((tc[-1] - tc[0]) / (len(tc) - 1)) if len(tc) >= 2 else float("nan")
+
+
+NO_RHYTHM_SAMPLES = 18   # without a rhythm, as many samples as the paper's Table 5 swing
+
+
 def one_swing(out: np.ndarray, skip: int = 100) -> tuple[np.ndarray, int, int]:
-    """Samples of one period of ``out``, from a peak to (not including) the next, after ``skip``
-    transient steps. Returns (samples, start index, index of the minimum within the samples)."""
+    """One period of ``out`` (``period_samples``, rounded to whole samples) from a peak, after ``skip``
+    transient steps. The peak: the highest of the samples that rise above their predecessor within the
+    first period (and one sample) after the transient — on a plateau clipped at 1 its first sample — so
+    neither a bump inside the cycle nor a start within the plateau is taken for it. Returns (samples,
+    start index, index of the minimum within the samples); without a rhythm, NO_RHYTHM_SAMPLES from the
+    transient's end."""
     x = np.asarray(out, dtype=float)
     start = min(skip, max(len(x) - 3, 0))
-    y = x[start:]
-    peaks = [i for i in range(1, len(y) - 1) if y[i] > y[i - 1] and y[i] >= y[i + 1]]
-    for a, b in zip(peaks, peaks[1:]):
-        if b - a >= 4:
-            seg = y[a:b]
-            return seg, start + a, int(np.argmin(seg))
-    seg = y[:18]
-    return seg, start, int(np.argmin(seg)) if len(seg) else 0
+    period = period_samples(x, start)
+    if not np.isfinite(period):
+        seg = x[start:start + NO_RHYTHM_SAMPLES]
+        return seg, start, int(np.argmin(seg)) if len(seg) else 0
+    window = np.arange(max(start, 1), min(start + int(np.ceil(period)) + 1, len(x)))
+    rising = window[x[window] > x[window - 1]]
+    peak = int(rising[np.argmax(x[rising])]) if len(rising) else start
+    seg = x[peak:peak + int(round(period))]
+    return seg, peak, int(np.argmin(seg))

@@ -334,7 +334,7 @@ def test_out_vector_beside_table5(small):
     assert set(run["object"]) == {"sphere_small", "sphere_medium", "sphere_large"}
     for obj, g in run.groupby("object"):
         v = g["value"].to_numpy()
-        assert 16 <= len(v) <= 20                                # one swing at ν ≈ 5.5 Hz
+        assert len(v) == round(1 / (5.5 * 0.01))                 # one period at ν = 5.5 Hz: 18.2 samples
         assert v[0] == pytest.approx(v.max()) and v.min() < 0.5 * v.max()
         imin = int(np.argmin(v))
         assert (g["phase"].iloc[:imin + 1] == "approach").all() and (g["phase"].iloc[imin + 1:] == "away").all()
@@ -355,6 +355,80 @@ def test_rhythm_of_a_known_oscillation():
     assert freq == pytest.approx(3.7, rel=0.005)
     c, a, f = measures.rhythm(np.full(150, 0.3), t)          # held still: a centre, no rhythm
     assert (c, a) == (pytest.approx(0.3), 0.0) and math.isnan(f)
+
+
+def test_mean_upcrossings_of_a_known_sine():
+    """sin(2π(k − 3.2)/25) rises through its mean (0) at k = 3.2 + 25m; the times scale with t."""
+    k = np.arange(200)
+    x = 0.5 + 0.3 * np.sin(2 * np.pi * (k - 3.2) / 25)
+    up, tc = measures.mean_upcrossings(x)
+    assert up.tolist() == [3, 28, 53, 78, 103, 128, 153, 178]
+    assert np.allclose(tc, 3.2 + 25 * np.arange(8), atol=0.01)
+    _, tt = measures.mean_upcrossings(x, k * 0.01)
+    assert np.allclose(tt, tc * 0.01)
+    assert measures.mean_upcrossings(np.full(50, 0.3))[0].size == 0
+
+
+def periodic_out(period: float, kind: str, phase: float, n: int = 300) -> np.ndarray:
+    """An out vector of known period (in samples): a sine; a sine clipped at 1 for a third of the
+    period (0.75 + 0.5 sin, above 1 where sin > 1/2); the same with a small bump (0.15 high) at
+    the bottom of each cycle, below the signal's mean, so it adds no crossing of it."""
+    th = 2 * np.pi * np.arange(n) / period + phase
+    if kind == "sine":
+        return 0.5 + 0.4 * np.sin(th)
+    x = 0.75 + 0.5 * np.sin(th)
+    if kind == "clipped + bump":
+        x = x + 0.15 * np.exp(-(np.angle(np.exp(1j * (th - 1.5 * np.pi))) / 0.5) ** 2)
+    return np.clip(x, 0, 1)
+
+
+def old_peak_to_peak(out, skip=100):
+    """The reading Table 5 must not use (a counter-example only): from a local peak to the next local
+    peak at least 4 samples on."""
+    y = np.asarray(out, dtype=float)[skip:]
+    peaks = [i for i in range(1, len(y) - 1) if y[i] > y[i - 1] and y[i] >= y[i + 1]]
+    return next(y[a:b] for a, b in zip(peaks, peaks[1:]) if b - a >= 4)
+
+
+PERIODS = (18, 25, 37.3)
+PHASES = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+
+
+@pytest.mark.parametrize("kind", ["sine", "clipped", "clipped + bump"])
+@pytest.mark.parametrize("period", PERIODS)
+def test_one_swing_is_one_period_from_a_peak(period, kind):
+    """Over 12 phases: the period from the mean's crossings is within 0.01 sample (linear interpolation
+    of a smooth crossing; the clip and the bump add none), so the swing is round(period) samples —
+    the period itself when whole, and 0.3 short of 37.3, the nearest a whole number of samples comes.
+    It starts at the peak after the transient: a clipped swing at the plateau's first sample."""
+    for phase in PHASES:
+        x = periodic_out(period, kind, phase)
+        assert measures.period_samples(x) == pytest.approx(period, abs=0.01)
+        seg, start, imin = measures.one_swing(x)
+        assert len(seg) == round(period) and abs(len(seg) - period) <= 0.5
+        assert start >= 100 and np.array_equal(seg, x[start:start + len(seg)])
+        assert seg[0] == seg.max() and x[start - 1] < seg[0] and imin == int(np.argmin(seg))
+        if kind != "sine":
+            assert seg[0] == 1.0 and (seg == 1.0).sum() == pytest.approx(period / 3, abs=1)
+
+
+@pytest.mark.parametrize("period", PERIODS)
+def test_peak_to_next_peak_reads_a_fragment_of_the_bumped_swing(period):
+    """The counter-example: the bump is a local peak, so peak to next peak reads part of a cycle — on
+    every phase more than 3 samples off the period — where one_swing reads the period."""
+    for phase in PHASES:
+        x = periodic_out(period, "clipped + bump", phase)
+        assert abs(len(old_peak_to_peak(x)) - period) > 3
+        assert len(measures.one_swing(x)[0]) == round(period)
+
+
+def test_one_swing_without_a_rhythm():
+    """Held still, no period: the paper's 18 samples from the transient's end; short input: no error."""
+    assert math.isnan(measures.period_samples(np.full(300, 0.4)))
+    seg, start, imin = measures.one_swing(np.full(300, 0.4))
+    assert (len(seg), start, imin) == (18, 100, 0)
+    seg, start, _ = measures.one_swing(np.linspace(0, 1, 5))
+    assert start == 2 and len(seg) == 3
 
 
 def test_joint_rhythm_reads_the_settled_second_half(tmp_path):

@@ -24,7 +24,7 @@ import synthetic_runs as syn  # noqa: E402
 from conftest import compose_config  # noqa: E402
 
 import analysis  # noqa: E402
-from analysis import bounds, paper_values  # noqa: E402
+from analysis import bounds, measures, paper_values  # noqa: E402
 from cpg_lab import records  # noqa: E402
 from cpg_lab.cpg.network import CPGNetwork  # noqa: E402
 
@@ -101,6 +101,34 @@ def test_without_a_rollout_only_the_papers_rows(tmp_path):
     syn.write_run(tmp_path / "0", "dlr", "sphere", "small", "H", 0, 40, rollout_trials=[])
     t = bounds.table5_comparison(analysis.load_runs(tmp_path, quiet=True))
     assert set(t["source"]) == {"paper"}
+
+
+def autocorrelation_period(out, skip=100) -> float:
+    """An estimate of out's period independent of the mean's crossings: the first peak of its
+    autocorrelation (each lag's mean product, so long lags are not shrunk), refined by a parabola."""
+    y = np.asarray(out, dtype=float)[skip:]
+    y = y - y.mean()
+    ac = np.array([np.dot(y[:len(y) - k], y[k:]) / (len(y) - k) for k in range(len(y) // 2)])
+    first_negative = int(np.flatnonzero(ac < 0)[0])
+    k = next(k for k in range(first_negative, len(ac) - 1) if ac[k] > 0 and ac[k - 1] < ac[k] >= ac[k + 1])
+    a, b, c = ac[k - 1:k + 2]
+    return k + 0.5 * (a - c) / (a - 2 * b + c)
+
+
+def test_autocorrelation_period_of_a_known_sine():
+    assert autocorrelation_period(0.5 + 0.4 * np.sin(2 * np.pi * np.arange(300) / 23.6)) == pytest.approx(23.6, abs=0.1)
+
+
+@pytest.mark.parametrize("grid", ["paper_grid", "paper_grid_mujoco"])
+def test_table5_swings_of_the_committed_grids_are_the_signals_period(grid):
+    """Every seed of the committed grids' Table 5 cell (DLR/HIT II, spheres, CPG-H, the last rollout):
+    the swing one_swing reads is the signal's period by the autocorrelation within 3 samples."""
+    folders = sorted((ROOT / "analysis" / "reference" / grid).glob("paper_dlr*/cpg=H,object=sphere_*,seed=*/rollouts"))
+    assert len(folders) == 15
+    for folder in folders:
+        out = pd.read_parquet(sorted(folder.glob("trial_*.parquet"))[-1], columns=["out.FE_I"])["out.FE_I"]
+        seg, _start, _imin = measures.one_swing(out.to_numpy())
+        assert abs(len(seg) - autocorrelation_period(out)) <= 3, folder.parent.name
 
 
 # --- learned parameters at a bound --------------------------------------------------------------

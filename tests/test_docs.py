@@ -101,6 +101,31 @@ def test_reproduction_md_quotes_the_committed_tables(doc_marker, generated, gene
         f"docs/reproduction.md's table after {doc_marker!r} is not {generated}'s: copy it again")
 
 
+def test_reproduction_md_table5_prose_reads_the_committed_swings():
+    """The Table 5 prose's swing lengths, per engine and sphere, and their durations and frequencies
+    (samples × the 10 ms control step), are table5.csv's."""
+    import pandas as pd
+    t = pd.read_csv(FIGURES / "table5.csv")
+    t = t[t["source"] == "run"]
+    doc = reproduction_prose()
+
+    def span(lo, hi, fmt="d"):
+        a, b = format(lo, fmt), format(hi, fmt)
+        return a if a == b else f"{a}–{b}"
+
+    for engine, name in (("pybullet", "PyBullet"), ("mujoco", "MuJoCo")):
+        n = t[t["engine"] == engine].groupby("size")["samples_per_swing"]
+        lo, hi = n.min(), n.max()
+        sizes = [span(lo[s], hi[s]) for s in ("small", "medium", "large")]
+        every = t.loc[t["engine"] == engine, "samples_per_swing"]
+        seconds = span(every.min() / 100, every.max() / 100, ".2f")
+        hz = span(100 / every.max(), 100 / every.min(), ".1f")
+        said = re.search(rf"on {name} (\S+)(?: samples on the small sphere)?, (\S+)(?: on the medium)? and (\S+)"
+                         rf"(?: on the large)? \(([\d.–]+) s, ([\d.–]+) Hz\)", doc)
+        assert said, f"docs/reproduction.md's Table 5 prose names no swing lengths on {name}"
+        assert list(said.groups()) == [*sizes, seconds, hz], f"{name}: table5.csv gives {sizes}, {seconds} s, {hz} Hz"
+
+
 def cells(row: str) -> list[str]:
     return [c.strip() for c in row.strip().strip("|").split("|")]
 

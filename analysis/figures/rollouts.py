@@ -223,7 +223,8 @@ def plot_joints(data: pd.DataFrame, hand):
 
 def out_vector_data(runs: Runs, hand=None, cpg=None, slot="FE_I", skip=100,
                     pick="median") -> pd.DataFrame:
-    """The paper's Table 5 and, beside it, one swing of ``out.<slot>`` of a rollout per sphere.
+    """The paper's Table 5 and, beside it, one swing of ``out.<slot>`` (``measures.one_swing``: one
+    period from a peak) of a rollout per sphere.
 
     Defaults follow the paper (``selection.out_vector_cell``): the DLR hand, spheres, CPG-H. Long
     format: source ('paper'/'run'), object, size, sample, phase ('approach' = falling to the minimum,
