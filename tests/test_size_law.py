@@ -1,0 +1,95 @@
+"""analysis/size_law.py on synthetic rollouts whose answers are known before: a finger that turns an object
+without slip, strokes of a known count, a coast of a known share, exponents of a known power law; and
+its bookkeeping on a committed rollout."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis import size_law as sl
+from cpg_lab.records import CONTACT, OBJECT_ANGLE, dof_column, force_column, tip_column
+
+from conftest import ROOT
+
+DT, STEPS = 0.01, 300
+
+
+def rolling_finger(radius: float, strokes: int, sweep: float, force: float = 2.0) -> pd.DataFrame:
+    """A tip on the object's surface (radius r) that turns it `sweep` rad a stroke without slip: of each
+    stroke's steps the first half touch and turn the object with the tip, the second half are lifted 1 cm
+    off the surface; the index's desired angle rises through its mean at each stroke's start."""
+    per = STEPS // strokes
+    on = per // 2
+    j = np.arange(STEPS) % per                          # the step within its stroke
+    k = np.arange(STEPS) // per                         # the stroke
+    pushing = j < on
+    turned = np.where(pushing, j / (on - 1), 1.0)       # of this stroke's sweep, so far
+    angle = sweep * (k + turned)
+    tip_angle = angle                                   # the tip rides the surface; off, it is 1 cm out
+    tip_r = np.where(pushing, radius, radius + 0.01)
+    return pd.DataFrame({OBJECT_ANGLE: angle, CONTACT: pushing.astype(int),
+                         tip_column("index", "x"): tip_r * np.cos(tip_angle),
+                         tip_column("index", "y"): tip_r * np.sin(tip_angle),
+                         tip_column("index", "z"): np.zeros(STEPS), force_column("index"): np.where(pushing, force, 0.0),
+                         dof_column("q_des", "FE_I"): np.sin(2 * math.pi * (j - 0.5) / per)})
+
+
+@pytest.mark.parametrize("strokes", [6, 12, 17])
+def test_strokes_are_the_index_cycles(strokes):
+    t = np.arange(STEPS) * DT
+    q = 0.8 - 0.5 * np.cos(2 * math.pi * strokes * t / (STEPS * DT) + 0.7)
+    assert sl.index_strokes(q) == strokes
+
+
+@pytest.mark.parametrize("radius", [0.015, 0.028, 0.05])
+def test_a_finger_that_rolls_the_object_without_slip_transmits_one(radius):
+    ro = rolling_finger(radius, strokes=10, sweep=0.4)
+    law = sl.law_terms(ro, radius, mu=1.0, hinge_torque=0.01)
+    assert law["strokes"] == 10
+    assert law["transmission"] == pytest.approx(1.0, abs=2e-3)        # chords of 0.027 rad arcs: 1 + 3e-5
+    assert law["travel_per_stroke"] == pytest.approx(0.4 * radius, rel=2e-3)
+    assert law["coast_share"] == 0.0 and law["lever_m"] == pytest.approx(radius)
+    assert law["grip"] == pytest.approx(1.0 * 2.0 / (0.01 / radius))
+
+
+def test_half_the_travel_made_untouched_is_a_coast_share_of_one_half():
+    angle = np.r_[np.linspace(0, 1, 101), np.linspace(1, 2, 100)[1:]]
+    touching = np.r_[np.ones(101, bool), np.zeros(99, bool)]
+    assert sl.coast_share(angle, touching) == pytest.approx(0.5)
+
+
+def test_the_exponent_of_a_power_law_is_found_with_one_level_per_shape_and_cpg():
+    rng = np.random.default_rng(0)
+    rows = [{"shape": s, "cpg": c, "radius_m": r, "seed": k}
+            for s in ("sphere", "cube") for c in ("C", "H") for r in (0.02, 0.028, 0.036) for k in range(5)]
+    d = pd.DataFrame(rows)
+    level = d["shape"].map({"sphere": 3.0, "cube": 0.5}) * d["cpg"].map({"C": 1.0, "H": 4.0})
+    d["exact"] = level * d["radius_m"] ** -1.0
+    d["noisy"] = d["exact"] * np.exp(rng.normal(0, 0.1, len(d)))
+    exact = sl.size_exponent(d, "exact")
+    assert exact["b"] == pytest.approx(-1.0) and exact["high"] - exact["low"] < 1e-9
+    noisy = sl.size_exponent(d, "noisy")
+    assert noisy["low"] < -1.0 < noisy["high"] and noisy["high"] - noisy["low"] < 0.6
+    assert noisy["n"] == len(d)
+    pooled = sl.size_exponent(d, "noisy", levels=("seed",))            # wrong levels: the spread swamps b
+    assert pooled["high"] - pooled["low"] > noisy["high"] - noisy["low"]
+
+
+def test_a_committed_rollouts_rotation_is_its_index_pushed_thumb_alone_and_coast_parts():
+    run = ROOT / "analysis" / "reference" / "paper_grid" / "paper_icub" / "cpg=H,object=sphere_small,seed=0"
+    ro = pd.read_parquet(sorted((run / "rollouts").glob("trial_*.parquet"))[-1])
+    law = sl.law_terms(ro, 0.028, mu=1.0, hinge_torque=0.01)
+    angle, contact = ro[OBJECT_ANGLE].to_numpy(), ro[CONTACT].to_numpy().astype(int)
+    sense = np.sign(angle[-1] - angle[0])
+    step = sense * np.diff(angle)
+    thumb_alone, none = step[contact[1:] == 2].sum(), step[contact[1:] == 0].sum()
+    assert law["strokes"] * law["rotation_per_stroke"] + thumb_alone + none == pytest.approx(law["rotation"], abs=1e-9)
+    assert 0 < law["strokes"] <= 18 + 1   # ν is at most 6 Hz over the 3 s trial
+
+
+def test_the_papers_exponents_fall_with_size_on_both_hands():
+    table = sl.paper_exponents().set_index("hand")
+    assert (table["high"] < 0).all() and len(table) == 2
