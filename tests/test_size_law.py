@@ -93,3 +93,23 @@ def test_a_committed_rollouts_rotation_is_its_index_pushed_thumb_alone_and_coast
 def test_the_papers_exponents_fall_with_size_on_both_hands():
     table = sl.paper_exponents().set_index("hand")
     assert (table["high"] < 0).all() and len(table) == 2
+
+
+def section(text: str, title: str) -> str:
+    start = text.index(title)
+    return text[start:text.index("\n### ", start + 1)]
+
+
+@pytest.mark.parametrize("table, values", [
+    ("exponents.md", ("final_reward", "strokes", "rotation_per_stroke", "travel_per_stroke", "transmission")),
+    ("probe_pybullet.md", ("rotation", "rotation_per_stroke", "transmission")),
+    ("probe_mujoco.md", ("rotation", "rotation_per_stroke", "transmission"))])
+def test_the_docs_exponents_are_the_committed_tables(table, values):
+    doc = section((ROOT / "docs" / "reproduction.md").read_text(), "### What turns the object").replace("−", "-")
+    rows = [r.split("|")[1:-1] for r in (ROOT / "analysis" / "reference" / "size_law" / table).read_text().splitlines()[2:]]
+    checked = 0
+    for engine, hand, value, b, *_ in (map(str.strip, r) for r in rows):
+        if value in values and not (table != "exponents.md" and hand == "dlr" and value != "rotation_per_stroke"):
+            assert b in doc, f"{table}: {engine} {hand} {value} {b} is not in docs/reproduction.md"
+            checked += 1
+    assert checked >= 2 * len(values) - 2
