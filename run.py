@@ -10,6 +10,7 @@ from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from cpg_lab.app.experiment import run_experiment
+from cpg_lab.app.loggers import check_logger_choice
 from cpg_lab.app.lock import RunLocked
 from cpg_lab.app.stops import RunStopped
 from cpg_lab.config.compose import check_command_keys
@@ -54,6 +55,7 @@ if __name__ == "__main__":
     sys.argv = flags_first(sys.argv)
     try:
         check_command_keys(sys.argv[1:])  # a misspelt key: one line before Hydra starts
+        check_logger_choice(sys.argv[1:])  # likewise a logger the group has not
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)

@@ -9,6 +9,7 @@ defaults:
   - controller: pd
   - physics: pybullet  # after hand, object and controller: it sets the calibrated hinge (and mujoco.yaml hand and controller keys)
   - paths: default
+  - logger: none  # none | tensorboard | mlflow, or several: logger=[tensorboard,mlflow] (docs/app.md)
   - hydra: default
   - _self_
   - optional local: default  # conf/local/default.yaml, git-ignored: machine-specific overrides

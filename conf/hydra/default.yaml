@@ -11,7 +11,9 @@ job:
     override_dirname:
       kv_sep: "="
       item_sep: ","
-      exclude_keys: [experiment, experiment_name, overwrite, progress, log_every, hydra.launcher.n_jobs, paths.output_dir]
+      exclude_keys: [experiment, experiment_name, overwrite, progress, log_every, hydra.launcher.n_jobs, paths.output_dir,
+                     logger, logger.tensorboard.every, logger.tensorboard.flush_secs, logger.mlflow.tracking_uri,
+                     logger.mlflow.experiment, logger.mlflow.every, logger.mlflow.artifacts, logger.mlflow.timeout_s]
 job_logging:
   handlers:
     file:
@@ -19,3 +21,5 @@ job_logging:
 callbacks:
   check_output_dir:
     _target_: cpg_lab.app.callbacks.CheckOutputDir
+  check_loggers:
+    _target_: cpg_lab.app.callbacks.CheckLoggers

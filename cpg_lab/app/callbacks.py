@@ -9,6 +9,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.experimental.callback import Callback
 from omegaconf import OmegaConf
 
+from cpg_lab.app.loggers import check_loggers
 from cpg_lab.app.outputs import ensure_writable, unwritable_run_folder
 from cpg_lab.config.errors import ConfigError
 
@@ -53,3 +54,21 @@ class CheckOutputDir(Callback):
         if sweep is not None:  # the jobs' folders of an earlier launch (their names are decided later)
             for job in sorted(p for p in sweep.iterdir() if p.is_dir()):
                 self._check_run_folder(job)
+
+
+class CheckLoggers(Callback):
+    """A chosen logger that cannot work (its library missing, a tracking server that does not answer)
+    is one line and exit code 2 before Hydra writes into any run folder: an existing one stays as it was."""
+
+    def _check(self, config) -> None:
+        try:
+            check_loggers(config)
+        except ConfigError as err:
+            print(f"error: {err}", file=sys.stderr)
+            sys.exit(2)
+
+    def on_run_start(self, config, **kwargs) -> None:
+        self._check(config)
+
+    def on_multirun_start(self, config, **kwargs) -> None:
+        self._check(config)

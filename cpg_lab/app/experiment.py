@@ -15,6 +15,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from cpg_lab import records
 from cpg_lab.app.code_version import code_version
+from cpg_lab.app.loggers import Loggers, check_loggers, open_loggers
 from cpg_lab.app.lock import RunLock
 from cpg_lab.app.outputs import RunFolder, atomic_write_bytes
 from cpg_lab.app.stops import RunStopped, StopSignals, signal_name
@@ -34,7 +35,7 @@ from cpg_lab.sim.engines import make_simulation
 log = logging.getLogger("cpg_lab")
 
 # Keys that change how a run is shown, not what it computes: a checkpoint made under other values resumes.
-PRESENTATION_KEYS = ("overwrite", "progress", "log_every", "paths")
+PRESENTATION_KEYS = ("overwrite", "progress", "log_every", "paths", "logger")
 
 
 def identity(cfg: DictConfig) -> str:
@@ -225,6 +226,7 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict:
     end the run after its current trial with a checkpoint (RunStopped); docs/app.md says what each
     stop leaves behind."""
     cfg = prepare_config(cfg)
+    check_loggers(cfg)  # a logger that cannot work is one line before the folder is touched
     folder = RunFolder(run_dir)
     folder.check_writable()
     lock = RunLock(folder.path)
@@ -259,19 +261,28 @@ def _run_owned(cfg: DictConfig, folder: RunFolder) -> dict:
         return folder.read_result()
     exp = Experiment(cfg)  # every check of the config, before anything is written into the folder
     try:
-        if cfg.overwrite:
-            folder.clear()
-        checkpoint = folder.load_checkpoint()  # a bad checkpoint is one line
+        checkpoint = None if cfg.overwrite else folder.load_checkpoint()  # a bad checkpoint is one line
         if checkpoint is not None and not same_identity(checkpoint[0]["config"], me):
             raise ConfigError(f"checkpoint in {run_dir} was made with another config: delete it, or run "
                               "with overwrite=true, to start this one afresh")
-        folder.keep_first_config(me)
-        return _trials(cfg, folder, exp, me, checkpoint)
+        start = int(checkpoint[0]["next_trial"]) if checkpoint is not None else 0
+        # Opened (a tracking server reached) before the folder changes: one that fails loses nothing.
+        loggers = open_loggers(cfg, run_dir, start, checkpoint[1] if checkpoint is not None else None)
+        try:
+            if cfg.overwrite:
+                folder.clear()
+            folder.keep_first_config(me)
+            result = _trials(cfg, folder, exp, me, checkpoint, loggers)
+        except BaseException as err:
+            loggers.close("stopped" if isinstance(err, RunStopped) else "failed")
+            raise
+        loggers.finish(result)
+        return result
     finally:
         exp.close()
 
 
-def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkpoint) -> dict:
+def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkpoint, loggers: Loggers) -> dict:
     run_dir = folder.path
     trials = int(cfg.trials)
     rollout_at = {t % trials for t in cfg.rollout_trials}
@@ -311,6 +322,7 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
                 folder.write_failure(str(stopped))
                 raise stopped from err
             done_trials.append(row)
+            loggers.log(trial, row)
             done = trial + 1
             recent = float(np.mean(done_trials.recent_rewards(50)))
             if bar is not None:
@@ -322,6 +334,7 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
             written = done % cfg.checkpoint_every == 0 or done == trials
             if written:
                 checkpoint_at(done)
+                loggers.checkpointed()
             if stop.requested is not None and done < trials:
                 if not written:
                     checkpoint_at(done)

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, fields, is_dataclass
 from typing import Any, Mapping, Optional
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING, OmegaConf
+from omegaconf import II, MISSING, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from cpg_lab.config.errors import ConfigError
@@ -259,6 +259,31 @@ class PathsConfig:
 
 
 @dataclass
+class TensorBoardLoggerConfig:
+    """logger=tensorboard: event files in the run folder (docs/app.md, "Watching runs as they learn")."""
+    every: int = 1  # a point every N trials (and at every evaluation and the last trial)
+    flush_secs: float = 10.0  # how stale a live curve may be; every checkpoint flushes as well
+
+
+@dataclass
+class MlflowLoggerConfig:
+    """logger=mlflow: a run per job in an MLflow tracking store (docs/app.md, "Watching runs as they learn")."""
+    tracking_uri: Optional[str] = None  # null: a folder store mlruns/ beside paths.output_dir; a path (/…, ./…); http://…
+    experiment: str = II("experiment_name")  # the MLflow experiment the run goes into
+    every: int = II("log_every")  # a point every N trials (and at every evaluation and the last): the store costs per value
+    artifacts: bool = False  # at the end, also the run folder's files (not its checkpoint) as the run's artifacts
+    timeout_s: float = 5.0  # a tracking server that does not answer within it is one line at start
+
+
+@dataclass
+class LoggerConfig:
+    """Where a run streams its trials as it learns (conf/logger/): none, or any of these. Presentation
+    only: it names no folder and decides no number."""
+    tensorboard: Optional[TensorBoardLoggerConfig] = None
+    mlflow: Optional[MlflowLoggerConfig] = None
+
+
+@dataclass
 class RunConfig:
     """The top-level keys of conf/config.yaml."""
     hand: HandConfig = field(default_factory=HandConfig)
@@ -270,6 +295,7 @@ class RunConfig:
     cpg: Any = MISSING  # a CpgConfig (typed where used: its experts differ per CPG)
     learner: Any = MISSING  # one of LEARNER_SCHEMAS, by its name
     paths: PathsConfig = field(default_factory=PathsConfig)
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
     experiment_name: str = "default"
     seed: int = 0
     trials: int = 5000
