@@ -21,7 +21,7 @@ import numpy as np
 
 from cpg_lab.records import CONTACT, DOF_SLOTS, FINGERS, OBJECT_ANGLE, TIME, control_step, dof_column
 from cpg_lab.sim.objects import ANGLE_ZERO_RGBA, OBJECT_RGBA, QUARTER_TURN_RGBA
-from cpg_lab.sim.picture import BASE_RGBA, CONTACT_RGBA, FINGER_RGBA, Picture, touching
+from cpg_lab.sim.picture import BASE_RGBA, CONTACT_RGBA, FINGER_RGBA, touching
 
 from .camera import rollout_camera
 from .figures.common import FINGER_COLOURS
@@ -147,9 +147,9 @@ class RolloutStates:
 
 def animation_frames(sim, cfg, rollout, run_name: str, trial: int, options: AnimationOptions) -> Iterator[np.ndarray]:
     """The frames of a rollout's animation (`rollout`: its record, one row a step), drawn in `sim`'s scene."""
-    picture, scene, dt = Picture(sim), sim.scene, control_step(cfg)
+    picture, scene, dt = sim.picture(), sim.scene, control_step(cfg)
     states = RolloutStates.of(rollout, dt)
-    title, subtitle = caption(cfg, run_name, trial, scene.reward_of(float(states.angle[-1])))
+    title, subtitle = caption(cfg, run_name, trial, sim.reward_of(float(states.angle[-1])))
     layout = draw_layout(states.t, states.contact, states.angle, title, subtitle, options.width, options.height, dt)
     left, top, right, bottom = layout.picture
     camera = rollout_camera(cfg, scene.object.position, rollout, (right - left) / (bottom - top),

@@ -57,7 +57,8 @@ def bench(hand: str, obj: str, n: int) -> dict:
     for exp in exps.values():
         exp.trial(0)  # warm-up
     sim = exps["default"].sims[obj]
-    step = sim.client.stepSimulation = Timed(sim.client.stepSimulation)  # an instance attribute wins
+    client = sim.engine.client
+    step = client.stepSimulation = Timed(client.stepSimulation)  # an instance attribute wins
     run_trial = sim.run_trial = Timed(sim.run_trial)
     times = {m: [] for m in exps}
     for k in range(1, n + 1):

@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_physics import trajectories  # noqa: E402
 from conftest import compose_config  # noqa: E402
 from cpg_lab.sim.hand import DOF_SLOTS  # noqa: E402
-from cpg_lab.sim.simulation import Simulation  # noqa: E402
+from cpg_lab.sim.engines import make_simulation  # noqa: E402
 
 OBJECTS = ("sphere_small", "cylinder_medium", "cube_large")
 FULL = "+experiment=full_physics"
@@ -79,7 +79,7 @@ def run(hands, objects, n: int) -> pd.DataFrame:
     for hand in hands:
         named = variants(hand)
         for obj in objects:
-            sims = {name: Simulation(compose_config([f"hand={hand}", f"object={obj}", *ov])) for name, ov in named.items()}
+            sims = {name: make_simulation(compose_config([f"hand={hand}", f"object={obj}", *ov])) for name, ov in named.items()}
             q_des = [sims["full"].hand.out_to_q_des(o) for o in trajectories(n, sims["full"].steps, seed=1)]
             for k, q in enumerate(q_des):
                 for name, sim in sims.items():  # interleaved, so that the timings share the machine's load

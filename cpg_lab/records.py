@@ -29,10 +29,8 @@ from typing import Any, Sequence
 import numpy as np
 import pandas as pd
 
-from cpg_lab.app.outputs import FIRST_HYDRA, HYDRA, RESULT, ROLLOUTS, TRIALS
 from cpg_lab.config.schema import LEARNER_SCHEMAS, ControllerConfig, RunConfig, with_defaults
 from cpg_lab.config.upgrade import upgraded
-from cpg_lab.sim.hand import DOF_SLOTS
 
 __all__ = ["SCHEMA_VERSION", "DOF_SLOTS", "CONTACT_STATES", "CONTROL_DT", "FINAL_FRACTION",
            "final_trials", "final_reward", "read_run", "RunRecord", "Rollout"]
@@ -42,7 +40,13 @@ __all__ = ["SCHEMA_VERSION", "DOF_SLOTS", "CONTACT_STATES", "CONTROL_DT", "FINAL
 # schema (cpg_lab/config/upgrade.py). Older runs read with today's names (upgraded_trials, read_settings).
 SCHEMA_VERSION = 3
 
+# ---------------------------------------------------------------------- a run folder's files
+TRIALS, ROLLOUTS, RESULT = "trials.parquet", "rollouts", "result.json"
+HYDRA = ".hydra"  # Hydra's hydra.output_subdir: config.yaml, overrides.yaml of the last launch
+FIRST_HYDRA = "run_config"  # the .hydra/ files of a run's first start: Hydra rewrites .hydra/ at every launch
+
 # ---------------------------------------------------------------------- the hand and its contacts
+DOF_SLOTS = ("FE_I", "AA_I", "FE_T", "ROT_T")  # every hand's four controlled DOFs, in this order (docs/architecture.md)
 CONTACT_STATES = ("none", "index", "thumb", "both")  # a rollout's CONTACT: 0, 1, 2, 3 (index + 2·thumb)
 FINGERS = ("index", "thumb")
 CONTROL_DT = ControllerConfig.control_dt  # s: one step of the CPG trajectory (controller.control_dt's default)

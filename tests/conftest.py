@@ -28,11 +28,11 @@ def make_config():
 
 @pytest.fixture
 def make_sim():
-    from cpg_lab.sim.simulation import Simulation
+    from cpg_lab.sim.engines import make_simulation
     made = []
 
     def make(*overrides):
-        sim = Simulation(compose_config(overrides))
+        sim = make_simulation(compose_config(overrides))
         made.append(sim)
         return sim
     yield make

@@ -48,49 +48,50 @@ def sine(freq=1.0, slots=range(4)):
 def add_wall(sim, engine, half, centre) -> object:
     """A fixed box the hand touches, in the trial's start state; returns what identifies it."""
     if engine == "pybullet":
-        c = sim.client
+        c = sim.engine.client
         wall = c.createMultiBody(baseMass=0, baseCollisionShapeIndex=c.createCollisionShape(c.GEOM_BOX, halfExtents=half),
                                  basePosition=list(centre))
-        sim._start_state = c.saveState()
+        sim.engine._start_state = c.saveState()
         return wall
-    from cpg_lab.sim.mujoco_sim import OBJECT_BITS
-    body = sim.spec.worldbody.add_body(name="wall", pos=list(centre))
+    from cpg_lab.sim.mujoco_engine import OBJECT_BITS
+    e = sim.engine
+    body = e.spec.worldbody.add_body(name="wall", pos=list(centre))
     body.add_geom(name="wall", type=mujoco.mjtGeom.mjGEOM_BOX, size=list(half), **OBJECT_BITS)
-    sim.model = sim.spec.compile()
-    sim.data = mujoco.MjData(sim.model)
-    sim._index()
-    sim.reset()
-    return sim.model.geom("wall").id
+    e.model = e.spec.compile()
+    e.data = mujoco.MjData(e.model)
+    e._index()
+    e.reset()
+    return e.model.geom("wall").id
 
 
 def link_frame(sim, engine, link: str) -> np.ndarray:
     """The world position of a URDF link's frame in the simulation's current state."""
     if engine == "pybullet":
-        return np.asarray(sim.client.getLinkState(sim.hand.body, sim.hand.link_index[link])[4])
-    return sim.data.xpos[sim.model.body(link).id].copy()
+        return np.asarray(sim.engine.client.getLinkState(sim.engine.body, sim.engine.link_index[link])[4])
+    return sim.engine.data.xpos[sim.engine.model.body(link).id].copy()
 
 
 def joint_axis(sim, engine, joint: str) -> tuple[np.ndarray, np.ndarray]:
     """A joint's anchor and axis (world) in the current state."""
     if engine == "pybullet":
-        c, h = sim.client, sim.hand
+        c, h = sim.engine.client, sim.engine
         state = c.getLinkState(h.body, h.joint_index[joint])
         return np.asarray(state[4]), np.asarray(c.getMatrixFromQuaternion(state[5])).reshape(3, 3)[:, 0]
-    jid = sim.model.joint(joint).id
-    return sim.data.xanchor[jid].copy(), sim.data.xaxis[jid].copy()
+    jid = sim.engine.model.joint(joint).id
+    return sim.engine.data.xanchor[jid].copy(), sim.engine.data.xaxis[jid].copy()
 
 
 def contacts_with(sim, engine, wall) -> list[tuple[str, np.ndarray, np.ndarray, float]]:
     """(link, point, force on the hand, normal force) of every contact between the hand and `wall`."""
     out = []
     if engine == "pybullet":
-        names = {j: n for n, j in sim.hand.link_index.items()}
-        for pt in sim.client.getContactPoints(bodyA=sim.hand.body, bodyB=wall):
+        names = {j: n for n, j in sim.engine.link_index.items()}
+        for pt in sim.engine.client.getContactPoints(bodyA=sim.engine.body, bodyB=wall):
             # Normal along the normal on B (the wall), which points towards A (the finger), plus friction.
             f = pt[9] * np.asarray(pt[7]) + pt[10] * np.asarray(pt[11]) + pt[12] * np.asarray(pt[13])
             out.append((names[pt[3]], np.asarray(pt[5]), f, pt[9]))
         return out
-    m, d = sim.model, sim.data
+    m, d = sim.engine.model, sim.engine.data
     mujoco.mj_forward(m, d)  # the constraint forces of the state the trial ended in
     local = np.zeros(6)
     for i in range(d.ncon):
@@ -108,17 +109,17 @@ def contacts_with(sim, engine, wall) -> list[tuple[str, np.ndarray, np.ndarray, 
 def hinge_alone(sim, engine, seconds: float, omega: float = 0.0, torque: float = 0.0) -> tuple[float, float]:
     """The hand at rest, the object started at `omega` and held under a constant `torque` about its
     hinge: (angle, angular velocity) `seconds` later."""
-    sim.reset()
+    sim.engine.reset()
     n = int(round(seconds / sim.physics_dt))
     if engine == "pybullet":
-        c, obj = sim.client, sim.object
-        c.resetJointState(obj.body, 0, 0.0, omega)
+        c, obj = sim.engine.client, sim.engine.object_body
+        c.resetJointState(obj, 0, 0.0, omega)
         for _ in range(n):
             if torque:
-                c.applyExternalTorque(obj.body, 0, [0.0, 0.0, torque], c.WORLD_FRAME)
+                c.applyExternalTorque(obj, 0, [0.0, 0.0, torque], c.WORLD_FRAME)
             c.stepSimulation()
-        return obj.angle(), c.getJointState(obj.body, 0)[1]
-    m, d = sim.model, sim.data
+        return sim.engine.object_angle(), c.getJointState(obj, 0)[1]
+    m, d = sim.engine.model, sim.engine.data
     hinge = m.joint("hinge")
     d.qvel[hinge.dofadr[0]] = omega
     d.qfrc_applied[hinge.dofadr[0]] = torque
@@ -151,7 +152,7 @@ def test_blocked_finger_pushes_with_the_laws_torque(make, engine, hand):
     coupled PIP–DIP (moment about the PIP axis + ratio × moment about the DIP axis, by virtual work)
     balances the law's Kp (q_des − q) (g(q) cancels the links' weight)."""
     sim = make(engine, f"hand={hand}", FAR)
-    sim.reset()
+    sim.engine.reset()
     r = float(sim.hand.cfg.scale) * (0.006 if hand == "icub" else 0.010)
     half = [0.02, 0.005, 0.005]
     wall = add_wall(sim, engine, half, link_frame(sim, engine, "index_medial") + [0, 0, r + 0.003 + half[2]])
@@ -170,7 +171,7 @@ def test_blocked_finger_pushes_with_the_laws_torque(make, engine, hand):
                 moment += weight * float(np.dot(np.cross(point - anchor, f), axis))
     force = sum(n for *_, n in contacts_with(sim, engine, wall))
     law = rec.torque[-1, 0]
-    kp_e = sim.kp[0] * (q_des - q)
+    kp_e = sim.scene.kp[0] * (q_des - q)
     print(f"{engine} {hand}: law torque {law:.4f} N·m, Kp·e {kp_e:.4f}, contact moment {moment:.4f} N·m, "
           f"contact force {force:.2f} N")
     assert abs(law - kp_e) < 0.15 * abs(law)  # g(q) and q̇ are small at rest
@@ -237,12 +238,11 @@ def test_held_joints_stay_at_their_start_angles(make, engine, hand):
     opposition at hand.thumb.fixed_opposition_deg)."""
     sim = make(engine, f"hand={hand}", "object=cube_medium", "hand.held_as=motor")
     rec = sim.run_trial(sim.hand.out_to_q_des(np.random.default_rng(2).random((STEPS, 4))), record_joints=True)
-    names = {j: n for n, j in sim.hand.joint_index.items()}
     assert sim.hand.held
     for j in sim.hand.held:
-        drift = np.degrees(np.abs(rec.extra["joints"][names[j]] - sim.hand.start[j])).max()
-        print(f"{engine} {hand} {names[j]} held within {drift:.3f}°")
-        assert drift < 1.0, f"{engine} {hand}: held joint {names[j]} moved {drift:.2f}°"
+        drift = np.degrees(np.abs(rec.extra["joints"][j] - sim.hand.start[j])).max()
+        print(f"{engine} {hand} {j} held within {drift:.3f}°")
+        assert drift < 1.0, f"{engine} {hand}: held joint {j} moved {drift:.2f}°"
 
 
 @pytest.mark.parametrize("engine", ENGINES)
@@ -358,7 +358,7 @@ def test_mujoco_hardens_the_hinges_friction_row_alone(make):
     """physics.hinge_friction_solref/solimp reach the hinge's dof and no other: the hand's joints keep
     MuJoCo's default friction parameters, the contacts physics.solref/solimp."""
     sim = make("mujoco", FAR)
-    m, phys = sim.model, sim.cfg.physics
+    m, phys = sim.engine.model, sim.cfg.physics
     hinge = m.joint("hinge").dofadr[0]
     np.testing.assert_array_equal(m.dof_solref[hinge], phys.hinge_friction_solref)
     np.testing.assert_array_equal(m.dof_solimp[hinge], phys.hinge_friction_solimp)
@@ -506,7 +506,7 @@ def test_recorded_contact_force_is_the_sum_of_the_contacts_normal_forces(make, e
     out = np.zeros((STEPS, 4))
     out[:, 0] = 1.0
     rec = sim.run_trial(sim.hand.out_to_q_des(out))
-    target = sim.object.body if engine == "pybullet" else sim.model.geom("object").id
+    target = sim.engine.object_body if engine == "pybullet" else sim.engine.model.geom("object").id
     index = set(sim.hand.cfg.finger_links["index"])
     normal = sum(n for link, _, _, n in contacts_with(sim, engine, target) if link in index)
     print(f"{engine} {hand}: recorded {rec.force_index[-1]:.3f} N, contacts {normal:.3f} N, "

@@ -17,6 +17,7 @@ import pytest
 from conftest import HANDS, OBJECTS, ROOT, compose_config
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.sim.client import make_client
+from cpg_lab.sim.pybullet_engine import load_object
 from cpg_lab.sim.objects import (MAX_DAMPING_STEP, HingedObject, coulomb_speed, damped_speed, damping_step,
                                  object_mass_and_inertia)
 
@@ -47,7 +48,7 @@ def spin(cfg, dt, omega0=OMEGA0, seconds=SECONDS, friction=0.0, damping=0.0, tor
     ctrl = cfg.controller
     client = make_client(dt, list(ctrl.gravity), int(ctrl.solver_iterations))
     try:
-        body = HingedObject(client, obj, [0.0, 0.0, 0.0], dt).body
+        body = load_object(client, HingedObject.of(obj, [0.0, 0.0, 0.0]), dt)
         client.resetJointState(body, 0, 0.0, omega0)
         omegas = []
         for _ in range(round(seconds / dt)):
@@ -176,7 +177,7 @@ def test_the_refused_damper_is_unstable(configs):
     ctrl = cfg.controller
     client = make_client(dt, list(ctrl.gravity), int(ctrl.solver_iterations))
     try:
-        body = HingedObject(client, cfg.object, [0.0, 0.0, 0.0], dt).body
+        body = load_object(client, HingedObject.of(cfg.object, [0.0, 0.0, 0.0]), dt)
         client.changeDynamics(body, 0, jointDamping=1e-2)
         client.resetJointState(body, 0, 0.0, OMEGA0)
         omegas = []

@@ -31,11 +31,11 @@ def test_hand_scale_scales_the_fingers(make_sim):
     base = make_sim(FAR)
     big = make_sim(FAR, "hand.scale=2.0")
     for sim in (base, big):
-        sim.reset()
-    tip = lambda s: np.asarray(s.client.getLinkState(s.hand.body, s.hand.tip_links[0])[4])
-    root = lambda s: np.asarray(s.client.getLinkState(s.hand.body, s.hand.link_index["index_proximal"])[4])
+        sim.engine.reset()
+    tip = lambda s: np.asarray(s.engine.client.getLinkState(s.engine.body, s.engine.tip_links[0])[4])
+    root = lambda s: np.asarray(s.engine.client.getLinkState(s.engine.body, s.engine.link_index["index_proximal"])[4])
     assert np.linalg.norm(tip(big) - root(big)) == pytest.approx(2 * np.linalg.norm(tip(base) - root(base)), rel=1e-6)
-    m = lambda s: s.client.getDynamicsInfo(s.hand.body, s.hand.link_index["index_medial"])[0]
+    m = lambda s: s.engine.client.getDynamicsInfo(s.engine.body, s.engine.link_index["index_medial"])[0]
     assert m(big) == pytest.approx(8 * m(base), rel=1e-6)
 
 
@@ -53,10 +53,10 @@ def test_fixed_opposition_holds_the_thumb_and_frees_its_abduction(make_sim, held
 
 def link_poses(sim) -> dict[str, np.ndarray]:
     """Every link's world position and orientation (quaternion, sign fixed) at the start pose."""
-    sim.reset()
-    c, body = sim.client, sim.hand.body
+    sim.engine.reset()
+    c, body = sim.engine.client, sim.engine.body
     poses = {}
-    for name, link in sim.hand.link_index.items():
+    for name, link in sim.engine.link_index.items():
         state = c.getLinkState(body, link, computeForwardKinematics=1)
         quat = np.asarray(state[5])
         poses[name] = np.concatenate([state[4], quat if quat[3] >= 0 else -quat])
@@ -70,19 +70,19 @@ def test_a_held_joint_is_frozen_where_the_motor_held_it(make_sim, hand, extra):
     it), and every link sits where the motor-held model puts it at the start."""
     frozen = make_sim(f"hand={hand}", FAR, "hand.held_as=fixed", *extra)
     motor = make_sim(f"hand={hand}", FAR, "hand.held_as=motor", *extra)
-    h = frozen.hand
+    h, f, m = frozen.hand, frozen.engine, motor.engine
     assert h.held_names and not h.held
     for name in h.held_names:
-        assert frozen.client.getJointInfo(h.body, h.joint_index[name])[2] == frozen.client.JOINT_FIXED, name
-        assert motor.client.getJointInfo(motor.hand.body, motor.hand.joint_index[name])[2] != motor.client.JOINT_FIXED
+        assert f.client.getJointInfo(f.body, f.joint_index[name])[2] == f.client.JOINT_FIXED, name
+        assert m.client.getJointInfo(m.body, m.joint_index[name])[2] != m.client.JOINT_FIXED
     assert len(h.movable) == len(motor.hand.movable) - len(h.held_names)
     a, b = link_poses(frozen), link_poses(motor)
     worst = max(np.abs(a[n] - b[n]).max() for n in a)
     assert worst < 1e-6, f"a frozen link is {worst:.2e} away from where the motor held it"
     # The armature weighs the same links either way: the mass distribution is unchanged.
-    for name, link in h.link_index.items():
-        assert frozen.client.getDynamicsInfo(h.body, link)[2] == motor.client.getDynamicsInfo(
-            motor.hand.body, motor.hand.link_index[name])[2], name
+    for name, link in f.link_index.items():
+        assert f.client.getDynamicsInfo(f.body, link)[2] == m.client.getDynamicsInfo(
+            m.body, m.link_index[name])[2], name
 
 
 @pytest.mark.parametrize("hand", HANDS)
@@ -102,11 +102,12 @@ def test_gravity_exerts_no_moment_about_the_hinge(make_sim):
     """The hinge is the world's z axis: under gravity a spun object on a free hinge keeps its speed."""
     for extra in ((), ("controller.gravity=[0,0,-9.81]",)):
         sim = make_sim(FAR, "object=cube_large", "object.hinge_friction=0", *extra)
-        sim.reset()
-        sim.client.resetJointState(sim.object.body, 0, 0.0, 3.0)
+        e = sim.engine
+        e.reset()
+        e.client.resetJointState(e.object_body, 0, 0.0, 3.0)
         for _ in range(100 * sim.substeps):
-            sim.client.stepSimulation()
-        assert sim.client.getJointState(sim.object.body, 0)[1] == pytest.approx(3.0, rel=1e-6)
+            e.client.stepSimulation()
+        assert e.client.getJointState(e.object_body, 0)[1] == pytest.approx(3.0, rel=1e-6)
 
 
 @pytest.mark.parametrize("hand", HANDS)
@@ -120,11 +121,11 @@ def test_capsules_are_the_finger_links_surface(make_sim, hand):
     radius = 0.006 if hand == "icub" else 0.010
     probe_r, clear = 0.004, 0.01
     for sim in (caps, chain):
-        c, h = sim.client, sim.hand
+        c, h = sim.engine.client, sim.engine
         medial, distal, tip = h.link_index["index_medial"], h.link_index["index_distal"], h.tip_links[0]
         shapes = sorted(d[2] for d in c.getCollisionShapeData(h.body, medial))
         assert shapes == ([c.GEOM_CAPSULE] if sim is caps else sorted([c.GEOM_SPHERE, c.GEOM_MESH])), shapes
-        sim.reset()
+        h.reset()
         frame = lambda link: c.getLinkState(h.body, link, computeForwardKinematics=1)
         mid = (np.asarray(frame(medial)[4]) + np.asarray(frame(distal)[4])) / 2  # the medial phalanx's middle
         rot = np.asarray(c.getMatrixFromQuaternion(frame(medial)[5])).reshape(3, 3)  # its axis is local y
@@ -160,11 +161,11 @@ def test_the_unreachable_links_never_touch_the_object(make_sim):
     never bring the palm or the middle finger into contact."""
     for obj in ("sphere_large", "cube_large", "cylinder_small"):
         sim = make_sim(f"object={obj}", "hand.unreachable_links=[]")
-        never = {sim.hand.link_id(n) for n in compose_unreachable()}
+        never = {sim.engine.link_id(n) for n in compose_unreachable()}
         rng = np.random.default_rng(3)
         for _ in range(2):
             sim.run_trial(sim.hand.out_to_q_des(rng.random((STEPS, 4))))
-            for pt in sim.client.getContactPoints(bodyA=sim.hand.body, bodyB=sim.object.body):
+            for pt in sim.engine.client.getContactPoints(bodyA=sim.engine.body, bodyB=sim.engine.object_body):
                 assert pt[3] not in never
 
 
@@ -245,10 +246,10 @@ def test_divergence_names_what_tripped_and_where(make_sim):
     q_out = q.copy()
     q_out[2] = h.q_max[2] + math.radians(12.5)                 # FE_T pushed 12.5° past its range
     with pytest.raises(PhysicsDiverged, match=r"step 7: FE_T pushed 12\.5° past its range \[0°, 90°\]"):
-        sim._diverged(7, q_out.tolist(), qd.tolist())
+        sim.diverged(7, q_out.tolist(), qd.tolist())
     fast = qd.copy()
     fast[1] = -120.0
     with pytest.raises(PhysicsDiverged, match=r"AA_I at \|q̇\| 120 rad/s > controller\.max_joint_velocity"):
-        sim._diverged(7, q.tolist(), fast.tolist())
+        sim.diverged(7, q.tolist(), fast.tolist())
     with pytest.raises(PhysicsDiverged, match=r"NaN in the joint state.*raise hand\.substeps, now 2"):
-        sim._diverged(7, [math.nan] * 4, qd.tolist())
+        sim.diverged(7, [math.nan] * 4, qd.tolist())

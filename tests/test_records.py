@@ -13,7 +13,7 @@ from conftest import ROOT
 from cpg_lab import records
 from cpg_lab.app.code_version import code_version
 from cpg_lab.cpg.network import CPGNetwork
-from cpg_lab.sim.simulation import Simulation
+from cpg_lab.sim.engines import make_simulation
 
 pytestmark = pytest.mark.slow  # real runs of run.py / the physics: `pytest -m "not slow"` skips them
 
@@ -50,7 +50,7 @@ def test_a_rollout_replays_from_its_recorded_parameters_bit_for_bit(run_folder):
     frame = rollout.frame()
     net = CPGNetwork.from_config(run.config.cpg, records.DOF_SLOTS)
     assert rollout.parameters["parameters"] == net.decode(rollout.y)
-    sim = Simulation(run.config)
+    sim = make_simulation(run.config)
     try:
         steps, dt = int(run.config.task.steps), records.control_step(run.config)
         q_des = records.replay_q_des(net, sim.hand, rollout.y, steps, dt)

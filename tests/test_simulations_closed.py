@@ -1,5 +1,5 @@
 """Every PyBullet client a run makes is disconnected — as PyBullet itself reports — however the run ends
-(cpg_lab/sim/client.py, closed_on_failure; run_experiment's try/finally): it finishes, a trial raises,
+(cpg_lab/sim/engine.py, closed_on_failure; run_experiment's try/finally): it finishes, a trial raises,
 the physics diverges, SIGTERM stops it, an object fails to build after another was built, the
 checkpoint in its folder is corrupt. Real PyBullet, real runs (in this process, to see the clients)."""
 from __future__ import annotations
@@ -15,7 +15,7 @@ from cpg_lab.app import experiment
 from cpg_lab.app.outputs import CHECKPOINT
 from cpg_lab.app.stops import RunStopped
 from cpg_lab.config.errors import ConfigError
-from cpg_lab.sim import simulation
+from cpg_lab.sim import pybullet_engine
 from cpg_lab.sim.diverged import PhysicsDiverged
 
 SHORT = ["trials=3", "task.steps=30", "checkpoint_every=2", "cpg=C"]
@@ -31,8 +31,8 @@ def clients(monkeypatch):
         client = real(*args, **kwargs)
         made.append(client)
         return client
-    real = simulation.make_client
-    monkeypatch.setattr(simulation, "make_client", recording)
+    real = pybullet_engine.make_client
+    monkeypatch.setattr(pybullet_engine, "make_client", recording)
     return made
 
 

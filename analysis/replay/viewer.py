@@ -91,13 +91,11 @@ class Pointer:
 def play(cfg, rollout, title: str, options: AnimationOptions = AnimationOptions()) -> None:
     """Shows the rollout in PyBullet's window until q is pressed or the window closed."""
     from cpg_lab.sim.engines import make_simulation
-    from cpg_lab.sim.picture import Picture
     sim = make_simulation(cfg, gui=True)
     try:
-        scene = sim.scene
-        c = scene.client
+        scene, picture, dt = sim.scene, sim.picture(), control_step(cfg)
+        c = picture.client
         c.configureDebugVisualizer(c.COV_ENABLE_GUI, 0)
-        picture, dt = Picture(sim), control_step(cfg)
         states = RolloutStates.of(rollout, dt)
         steps = frame_steps(len(rollout), options.stride)
         aspect, fov = window_lens(c)
@@ -126,5 +124,5 @@ def play(cfg, rollout, title: str, options: AnimationOptions = AnimationOptions(
             time.sleep(max(0.0, due - time.monotonic()))
             playback.tick()
     finally:
-        if sim.scene.client.isConnected():
+        if sim.picture().client.isConnected():
             sim.close()

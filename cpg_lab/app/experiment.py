@@ -27,7 +27,7 @@ from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.base import build_learner
 from cpg_lab.learners.input_code import input_code
 from cpg_lab.records import DOF_SLOTS
-from cpg_lab.sim.client import closed_on_failure
+from cpg_lab.sim.engine import closed_on_failure
 from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.objects import validate_object
 from cpg_lab.sim.engines import make_simulation

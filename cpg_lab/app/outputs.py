@@ -25,19 +25,15 @@ import numpy as np
 import pandas as pd
 
 from cpg_lab.config.errors import ConfigError
+from cpg_lab.records import FIRST_HYDRA, HYDRA, RESULT, ROLLOUTS, TRIALS  # noqa: F401 - the folder's files, named in the contract
 
-RESULT = "result.json"
-FIRST_HYDRA = "run_config"  # the .hydra/ files of a run's first start: Hydra rewrites .hydra/ at every launch
 IDENTITY = "identity.yaml"  # in run_config/: the resolved config that decides the run's numbers
 CHECKPOINT = "checkpoint.npz"
 LEGACY_CHECKPOINT = "checkpoint.pkl"  # the pickle of older versions: refused (it would run code), converted on request
 CONVERTER = "scripts/convert_checkpoint.py"
 CHECKPOINT_FORMAT = "cpg_lab checkpoint"
 CHECKPOINT_VERSION = 2
-TRIALS = "trials.parquet"
-ROLLOUTS = "rollouts"
 FAILED = "failed.txt"  # the one-line error of a run that stopped (physics diverged); gone once it finishes
-HYDRA = ".hydra"  # Hydra's hydra.output_subdir: config.yaml, overrides.yaml of the last launch
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:

@@ -1,5 +1,6 @@
 """One object owns one PyBullet client: no global client state anywhere in the project, and no client
-left connected — its owner closes it on every path, a failed build included (closed_on_failure)."""
+left connected — its owner closes it on every path, a failed build included
+(cpg_lab/sim/engine.py, closed_on_failure)."""
 from __future__ import annotations
 
 import contextlib
@@ -44,14 +45,3 @@ def make_client(physics_dt: float, gravity, solver_iterations: int, gui: bool = 
     client.setPhysicsEngineParameter(fixedTimeStep=physics_dt, numSubSteps=0,
                                      numSolverIterations=solver_iterations, deterministicOverlappingPairs=1)
     return client
-
-
-@contextlib.contextmanager
-def closed_on_failure(owner):
-    """`with closed_on_failure(self):` around the rest of a build that has made something to close:
-    if the build fails, `owner.close()` closes what it made so far, and the error goes on."""
-    try:
-        yield
-    except BaseException:
-        owner.close()
-        raise

@@ -1,8 +1,10 @@
-"""The physics engines behind one Simulation interface (docs/architecture.md), chosen by `physics.engine`.
+"""The physics engines behind one protocol (cpg_lab/sim/engine.py, docs/architecture.md), chosen by
+`physics.engine`, and the trial runner above them (cpg_lab/sim/simulation.py).
 
-Both are built from the same composed config (conf/hand, conf/object, conf/controller); each engine's
-own values live in its conf/physics/ file. A value of the other engine's is refused in one line, so a
-run never silently ignores a setting.
+Both are built from the same Scene (cpg_lab/sim/scene.py: conf/hand, conf/object, conf/controller);
+each engine's own values live in its conf/physics/ file. A value of the other engine's is refused in
+one line, so a run never silently ignores a setting. An engine's module is imported only when it is
+chosen: a MuJoCo run needs no PyBullet, a PyBullet run no MuJoCo.
 """
 from __future__ import annotations
 
@@ -43,14 +45,19 @@ def check_physics(cfg) -> str:
     return engine
 
 
-def make_simulation(cfg, gui: bool = False):
-    """The Simulation of the configured engine (PyBullet's is imported without MuJoCo installed); `gui`
-    opens its PyBullet scene in PyBullet's window (both engines draw that scene: cpg_lab/sim/picture.py)."""
+def make_engine(cfg, gui: bool = False):
+    """The configured engine, built from the config; `gui` opens its picture's scene in PyBullet's window."""
     if check_physics(cfg) == "mujoco":
         try:
-            from cpg_lab.sim.mujoco_sim import MujocoSimulation
+            from cpg_lab.sim.mujoco_engine import MujocoEngine
         except ImportError as err:
             raise ConfigError(f"physics=mujoco: MuJoCo is not installed ({err}): pip install -e \".[mujoco]\"") from None
-        return MujocoSimulation(cfg, gui=gui)
+        return MujocoEngine.of(cfg, gui=gui)
+    from cpg_lab.sim.pybullet_engine import PyBulletEngine
+    return PyBulletEngine.of(cfg, gui=gui)
+
+
+def make_simulation(cfg, gui: bool = False):
+    """The trial runner (cpg_lab/sim/simulation.py) on the configured engine."""
     from cpg_lab.sim.simulation import Simulation
-    return Simulation(cfg, gui=gui)
+    return Simulation(make_engine(cfg, gui))

@@ -1,22 +1,25 @@
-"""A hand: its model (cpg_lab/sim/urdf_model.py), its four controlled DOFs, couplings and held joints."""
+"""A hand as plain data, read from its config and URDF alone (no engine): the model an engine loads
+(cpg_lab/sim/urdf_model.py), its four controlled DOFs, couplings, held joints, start pose and the
+links that count as each finger. Joints and links are named as in the URDF; each engine finds its own
+indices for them."""
 from __future__ import annotations
 
 import math
-import os
-import tempfile
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from cpg_lab.config.errors import ConfigError
+from cpg_lab.records import DOF_SLOTS, FINGERS
 from cpg_lab.sim.urdf_model import capsule_shapes, freeze_joints, scaled_urdf
 
 HELD_AS = ("fixed", "motor")  # a held joint: frozen into a fixed joint of the model, or held by a position motor
 COLLISION_SHAPES = ("capsule", "cylinder_sphere")
-
-DOF_SLOTS = ("FE_I", "AA_I", "FE_T", "ROT_T")
 PROJECT_ROOT = Path(__file__).resolve().parents[2]
+
+__all__ = ["DOF_SLOTS", "Dof", "Hand", "resolve_dofs", "urdf_path"]
 
 
 @dataclass(frozen=True)
@@ -63,9 +66,14 @@ def urdf_path(hand_cfg) -> Path:
 
 
 class Hand:
-    """Loads the hand into a client and knows its joint indices. Holds no simulation state."""
+    """The hand of a composed config's `hand` node, checked (one ConfigError line naming the key).
 
-    def __init__(self, client, hand_cfg):
+    `model` is the URDF as every engine loads it (scaled, held joints frozen, capsules, as `hand.*`
+    chooses); `movable` its joints that move, in the file's order; `start` their start angles (rad);
+    `couplings` (follower, driver, ratio); `held` the movable joints neither driven nor coupled (held
+    by motors, `hand.held_as: motor`); `armature_links` the links whose inertia the armature scales."""
+
+    def __init__(self, hand_cfg):
         self.cfg = hand_cfg
         if not hand_cfg.scale > 0:
             raise ConfigError(f"hand.scale={hand_cfg.scale}: must be > 0")
@@ -86,51 +94,40 @@ class Hand:
             freeze_joints(tree, {j: start_by_name.get(j, 0.0) for j in self.held_names})
         if hand_cfg.collision_shape == "capsule":
             capsule_shapes(tree)
-        self.model = tree  # the URDF as loaded: the MuJoCo engine compiles this same one (cpg_lab/sim/mujoco_sim.py)
-        with tempfile.TemporaryDirectory() as tmp:
-            file = os.path.join(tmp, "hand.urdf")
-            tree.write(file)
-            self.body = client.loadURDF(file, useFixedBase=True, flags=client.URDF_USE_INERTIA_FROM_FILE)
-        self.client = client
-        info = [client.getJointInfo(self.body, i) for i in range(client.getNumJoints(self.body))]
-        self.joint_index = {i[1].decode(): i[0] for i in info}
-        self.link_index = {i[12].decode(): i[0] for i in info}
-        self.movable = [i[0] for i in info if i[2] != client.JOINT_FIXED]
-        self.dof_joints = [self.joint_index[d.joint] for d in self.dofs]
+        self.model: ET.ElementTree = tree
+        joints = list(tree.iter("joint"))
+        self.child_link = {j.get("name"): j.find("child").get("link") for j in joints}
+        self.links = list(self.child_link.values())  # every link but the base, in the file's order
+        self.base_link = next(link.get("name") for link in tree.iter("link") if link.get("name") not in self.links)
+        self.movable = [j.get("name") for j in joints if j.get("type") != "fixed"]
+        self.dof_joints = [d.joint for d in self.dofs]
         self.q_min = np.array([d.q_min for d in self.dofs])
         self.q_max = np.array([d.q_max for d in self.dofs])
-        self.start = {j: start_by_name.get(name, 0.0) for name, j in self.joint_index.items() if j in self.movable}
-        self.couplings = [(self.joint_index[c.joint], self.joint_index[c.master], float(c.ratio))
-                          for c in hand_cfg.couplings]
+        self.start = {j: start_by_name.get(j, 0.0) for j in self.movable}
+        self.couplings = [(c.joint, c.master, float(c.ratio)) for c in hand_cfg.couplings]
         slaves = {c[0] for c in self.couplings}
-        # Joints held by position motors (hand.held_as: motor); frozen ones are no longer movable.
         self.held = [j for j in self.movable if j not in self.dof_joints and j not in slaves]
         # Links behind a held joint, frozen or not: the armature (the controller's reading of the gains)
         # weighs them the same either way, so freezing a joint leaves the mass distribution unchanged.
-        self.behind_joints = self.movable + [self.joint_index[j] for j in self.held_names
-                                             if self.joint_index[j] not in self.movable]
-        self.base_link = client.getBodyInfo(self.body)[0].decode()
+        self.armature_links = [self.child_link[j] for j in self.movable] + \
+            [self.child_link[j] for j in self.held_names if j not in self.movable]
         for key, link in [(f"hand.finger_links.{f}", link) for f, ls in hand_cfg.finger_links.items() for link in ls] + \
                 [(f"hand.tips.{f}", link) for f, link in hand_cfg.tips.items()] + \
                 [("hand.unreachable_links", link) for link in hand_cfg.unreachable_links if link != self.base_link]:
-            if link not in self.link_index:
+            if link not in self.links:
                 raise ConfigError(f"{key}: link {link!r} is not in {hand_cfg.urdf}")
-        for finger in ("index", "thumb"):
+        for finger in FINGERS:
             if finger not in hand_cfg.tips:
                 raise ConfigError(f"hand.tips has no {finger!r}: name its fingertip link")
-        self.finger_of_link = {self.link_index[link]: finger
-                               for finger, links in hand_cfg.finger_links.items() for link in links}
-        self.tip_links = [self.link_index[hand_cfg.tips[f]] for f in ("index", "thumb")]
+        self.finger_of_link = {link: finger for finger, links in hand_cfg.finger_links.items() for link in links}
+        self.finger_links = {f: list(hand_cfg.finger_links.get(f, [])) for f in FINGERS}
+        self.tip_links = [hand_cfg.tips[f] for f in FINGERS]
         for link in hand_cfg.unreachable_links:
-            if self.link_id(link) in self.finger_of_link:
+            if link in self.finger_of_link:
                 raise ConfigError(f"hand.unreachable_links: {link!r} is a link of the "
-                                  f"{self.finger_of_link[self.link_id(link)]} (hand.finger_links), which touches "
+                                  f"{self.finger_of_link[link]} (hand.finger_links), which touches "
                                   "the object: remove it from the list")
-        self.unreachable = [self.link_id(link) for link in hand_cfg.unreachable_links]
-
-    def link_id(self, name: str) -> int:
-        """PyBullet's index of a link by name; the base link is −1."""
-        return -1 if name == self.base_link else self.link_index[name]
+        self.unreachable = list(hand_cfg.unreachable_links)
 
     def _check_joints(self) -> None:
         cfg = self.cfg

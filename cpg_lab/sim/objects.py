@@ -1,22 +1,22 @@
-"""An object built from its config (no file per object), on a world-fixed hinge about z.
+"""An object as plain data, built from its config (no file per object), on a world-fixed hinge about z.
 
 The hinge resists by two laws, each off at 0 (docs/physics.md, "The objects"): Coulomb friction
-`object.hinge_friction` (N·m), carried by the constraint solver as a velocity motor at target 0 whose
-force is capped at that torque, so it stops the object and holds it without overshoot at any step;
-and viscous damping `object.hinge_damping` (N·m·s/rad), PyBullet's `jointDamping`, an explicit torque
-−c·ω from the step's start: ω_{n+1} = (1 − dt·c/I) ω_n, refused where dt·c/I exceeds
-`MAX_DAMPING_STEP`.
+`object.hinge_friction` (N·m), which stops the object and holds it below that torque; and viscous
+damping `object.hinge_damping` (N·m·s/rad). Each engine carries the law its own way
+(cpg_lab/sim/pybullet_engine.py, cpg_lab/sim/mujoco_engine.py); PyBullet's damper is explicit,
+ω_{n+1} = (1 − dt·c/I) ω_n, and refused where dt·c/I exceeds `MAX_DAMPING_STEP`.
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from cpg_lab.config.errors import ConfigError
 
 SHAPES = ("sphere", "cylinder", "cube")
-# How an object is drawn (HingedObject._visual): light, so that the fingers' contact colours stand out
+# How an object is drawn (cpg_lab/sim/pybullet_engine.py): light, so that the fingers' contact colours stand out
 # against it (cpg_lab/sim/picture.py), and its bands dark and white.
 OBJECT_RGBA = (0.93, 0.84, 0.62, 1.0)
 ANGLE_ZERO_RGBA = (0.12, 0.12, 0.16, 1.0)
@@ -65,7 +65,7 @@ def validate_object(obj_cfg) -> None:
 
 def physics_step(cfg) -> float:
     """PyBullet's physics step (s) of a composed run config: controller.control_dt / hand.substeps, the
-    step Simulation takes the hand and the object through (and the damper's stability depends on)."""
+    step it takes the hand and the object through (and the damper's stability depends on)."""
     return cfg.controller.control_dt / int(cfg.hand.substeps)
 
 
@@ -96,66 +96,30 @@ def validate_hinge(obj_cfg, inertia: float, physics_dt: float) -> None:
             f"{MAX_DAMPING_STEP}: use object.hinge_damping ≤ {limit:.3g}, more hand.substeps, or object.hinge_friction")
 
 
+@dataclass(frozen=True)
 class HingedObject:
-    """A fixed base at `position` and one link, the object, on a continuous joint about world z,
-    stepped every `physics_dt` seconds (the damper's stability depends on it)."""
+    """The object of a config's `object` node on its hinge at `position` (m, world): its shape and size,
+    mass and principal inertia (z along the hinge), contact friction and the hinge's two laws."""
+    name: str
+    shape: str
+    size: float  # radius, or a cube's edge (m)
+    height: float  # along the hinge (a cylinder's; 2 × size otherwise)
+    mass: float
+    inertia: np.ndarray  # (3,) principal, about the centre
+    friction: float
+    hinge_friction: float  # N·m
+    hinge_damping: float  # N·m·s/rad
+    position: np.ndarray  # (3,)
 
-    def __init__(self, client, obj_cfg, position, physics_dt: float):
+    @classmethod
+    def of(cls, obj_cfg, position) -> "HingedObject":
         validate_object(obj_cfg)
         mass, inertia = object_mass_and_inertia(obj_cfg)
-        validate_hinge(obj_cfg, float(inertia[2]), physics_dt)
-        self.cfg, self.client = obj_cfg, client
         s = float(obj_cfg.size)
-        h = float(obj_cfg.height) if obj_cfg.height is not None else 2 * s
-        if obj_cfg.shape == "sphere":
-            shape = dict(shapeType=client.GEOM_SPHERE, radius=s)
-        elif obj_cfg.shape == "cylinder":
-            shape = dict(shapeType=client.GEOM_CYLINDER, radius=s, height=h)
-        else:
-            shape = dict(shapeType=client.GEOM_BOX, halfExtents=[s / 2] * 3)
-        col = client.createCollisionShape(**shape)
-        vis = self._visual(client, shape, s, h)
-        self.mass, self.inertia = mass, float(inertia[2])
-        self.position = np.asarray(position, dtype=float)
-        self.body = client.createMultiBody(
-            baseMass=0, basePosition=self.position.tolist(),
-            linkMasses=[mass], linkCollisionShapeIndices=[col], linkVisualShapeIndices=[vis],
-            linkPositions=[[0, 0, 0]], linkOrientations=[[0, 0, 0, 1]],
-            linkInertialFramePositions=[[0, 0, 0]], linkInertialFrameOrientations=[[0, 0, 0, 1]],
-            linkParentIndices=[0], linkJointTypes=[client.JOINT_REVOLUTE], linkJointAxis=[[0, 0, 1]])
-        # The friction motor: target speed 0, at most hinge_friction N·m (0: a free hinge; PyBullet's
-        # default motor force would lock it). PyBullet's default damping is replaced by ours.
-        client.setJointMotorControl2(self.body, 0, client.VELOCITY_CONTROL, targetVelocity=0.0,
-                                     force=float(obj_cfg.hinge_friction))
-        client.changeDynamics(self.body, 0, localInertiaDiagonal=inertia.tolist(), linearDamping=0,
-                              angularDamping=0, jointDamping=float(obj_cfg.hinge_damping),
-                              lateralFriction=float(obj_cfg.friction))
+        return cls(str(obj_cfg.name), str(obj_cfg.shape), s, float(obj_cfg.height) if obj_cfg.height is not None else 2 * s,
+                   mass, inertia, float(obj_cfg.friction), float(obj_cfg.hinge_friction), float(obj_cfg.hinge_damping),
+                   np.asarray(position, dtype=float))
 
-    @staticmethod
-    def _visual(client, shape: dict, s: float, h: float) -> int:
-        """The shape in sand, crossed by two thin bands through the hinge axis — dark in the plane of its
-        angle 0, white a quarter turn on — that stand just proud of its surface, so that a picture from
-        any side shows it turning. Visual only: the collision shape is `shape`."""
-        def part(kind, radius=0.0, length=0.0, half=(0.0, 0.0, 0.0), turn=(0.0, 0.0, 0.0, 1.0)):
-            return dict(shapeType=kind, radius=radius, length=length, halfExtents=list(half), orientation=list(turn))
-
-        kind = shape["shapeType"]
-        proud, thin = 1.03, 0.07  # the bands' reach past the surface and their half thickness, × the radius
-        if kind == client.GEOM_SPHERE:  # discs on edge: each rim a great circle just outside the sphere
-            q = math.sqrt(0.5)
-            parts = [part(kind, radius=s)] + [part(client.GEOM_CYLINDER, radius=proud * s, length=2 * thin * s, turn=t)
-                                              for t in ((-q, 0, 0, q), (0, q, 0, q))]
-        else:  # plates through the axis, as tall as the object
-            r, up = (s, h / 2) if kind == client.GEOM_CYLINDER else (s / 2, s / 2)
-            main = part(kind, radius=s, length=h) if kind == client.GEOM_CYLINDER else part(kind, half=[s / 2] * 3)
-            parts = [main] + [part(client.GEOM_BOX, half=(a * r, b * r, proud * up))
-                              for a, b in ((proud, thin), (thin, proud))]
-        return client.createVisualShapeArray(
-            shapeTypes=[p["shapeType"] for p in parts], radii=[p["radius"] for p in parts],
-            lengths=[p["length"] for p in parts], halfExtents=[p["halfExtents"] for p in parts],
-            rgbaColors=[OBJECT_RGBA, ANGLE_ZERO_RGBA, QUARTER_TURN_RGBA],
-            visualFramePositions=[[0, 0, 0]] * 3, visualFrameOrientations=[p["orientation"] for p in parts])
-
-    def angle(self) -> float:
-        """The hinge angle, unwrapped (PyBullet keeps counting past 2π)."""
-        return self.client.getJointState(self.body, 0)[0]
+    @property
+    def hinge_inertia(self) -> float:
+        return float(self.inertia[2])

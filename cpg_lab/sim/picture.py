@@ -1,8 +1,9 @@
-"""Pictures of a simulation's scene: a recorded state posed without physics, each finger drawn in its
-contact colour while it touches the object, seen by a camera — headless through PyBullet's CPU renderer,
-or in PyBullet's window (a simulation made with `gui`).
+"""Pictures of a scene: a recorded state posed without physics, each finger drawn in its contact colour
+while it touches the object, seen by a camera — headless through PyBullet's CPU renderer, or in
+PyBullet's window (an engine made with `gui`).
 
-Both engines draw their PyBullet scene (`sim.scene`), so pictures of both compare.
+Both engines draw through it (`Engine.picture`: MuJoCo's in a PyBullet scene of the same Scene), so
+pictures of both compare.
 """
 from __future__ import annotations
 
@@ -37,14 +38,13 @@ def touching(contact: int) -> set[str]:
 
 
 class Picture:
-    """Draws a simulation's scene (sim.scene: PyBullet's, also under MuJoCo); the simulation's owner closes it."""
+    """Draws a PyBullet engine's scene (cpg_lab/sim/pybullet_engine.py); the engine's owner closes it."""
 
-    def __init__(self, sim):
-        self.scene = sim.scene
-        self.client, hand = self.scene.client, self.scene.hand
-        self.body = hand.body
-        self.links_of = {f: [link for link, g in hand.finger_of_link.items() if g == f] for f in FINGERS}
-        finger_links = set(hand.finger_of_link)
+    def __init__(self, engine):
+        self.engine, self.scene = engine, engine.scene
+        self.client, self.body = engine.client, engine.body
+        self.links_of = {f: [link for link, g in engine.finger_of_link.items() if g == f] for f in FINGERS}
+        finger_links = set(engine.finger_of_link)
         for link in range(-1, self.client.getNumJoints(self.body)):
             rgba = FINGER_RGBA if link in finger_links else BASE_RGBA
             self.client.changeVisualShape(self.body, link, rgbaColor=list(rgba))
@@ -52,7 +52,7 @@ class Picture:
 
     def show(self, q: dict[str, float], object_angle: float, contact: int) -> None:
         """The scene in a recorded state: DOF slot angles (rad), the object's angle, the contact state."""
-        self.scene.pose(q, object_angle)
+        self.engine.pose(q, object_angle)
         now = touching(contact)
         for finger in FINGERS:
             if (finger in now) != (finger in self._touching):
