@@ -4,7 +4,7 @@
     t = held_out_table(runs)          # a row per curriculum run (+ the matching per-object run)
     s = held_out_summary(t)           # mean ± std over seeds
     d = eval_curve_data(runs, "icub") # reward_eval.<object> over trials, mean over seeds
-    plot_held_out(s, "icub", t); plot_eval_curves(d, "icub")
+    # drawn by analysis/figures/across_objects.py: plot_held_out(s, "icub", t), plot_eval_curves(d, "icub")
 
 - A **curriculum run** is one whose config has two or more ``curriculum.objects``; the loader
   flags it (``runs.runs.curriculum``, ``held_out``, ``trained_on``; its ``object`` key is
@@ -30,9 +30,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .figures.common import plt, save
-from .selection import band_over_seeds, cpg_label, hand_label, hand_order, slug
-from .loading import SPLIT_KEYS, Runs, cpg_sort_key, split_groups, split_label
+from cpg_lab.records import REWARD_EVAL, TRIAL, reward_eval_column
+
+from .loading import SPLIT_KEYS, Runs, cpg_sort_key
+from .selection import band_over_seeds, hand_order
 
 MATCH_SECTIONS = ("hand", "cpg", "learner", "controller", "task")
 GROUP = ["hand", "cpg", *SPLIT_KEYS, "held_out", "trials"]     # a summary row
@@ -43,6 +44,7 @@ SUMMARY_COLUMNS = [*GROUP, "n", "n_unfinished", "seeds", "held_out_mean", "held_
                    "trained_mean", "trained_std", "n_matched", "per_object_mean", "per_object_std",
                    "per_object_final_mean", "per_object_final_std", "gap_mean", "gap_std"]
 ACROSS, PER_OBJECT = "trained across objects", "per-object training"
+EVAL_PREFIX = reward_eval_column("")   # trials.parquet: reward_eval.<object>, a run on several objects
 
 
 def is_curriculum(runs) -> pd.Series:
@@ -61,7 +63,8 @@ def split_runs(runs: Runs) -> tuple[Runs, Runs]:
     return runs.select(~cur), runs.select(cur)
 
 
-def _same(a, b) -> bool:
+def same_value(a, b) -> bool:
+    """a == b, NaN equal to NaN (a split key's level)."""
     try:
         if pd.isna(a) and pd.isna(b):
             return True
@@ -72,14 +75,14 @@ def _same(a, b) -> bool:
 
 def _last_eval(trials: pd.DataFrame) -> tuple[float, dict]:
     """(trial, {object: reward}) of the last evaluation row (``reward_eval.<object>`` columns)."""
-    cols = [c for c in trials.columns if c.startswith("reward_eval.")]
+    cols = [c for c in trials.columns if c.startswith(EVAL_PREFIX)]
     if not cols:
         return math.nan, {}
     ev = trials.dropna(subset=cols, how="all")
     if ev.empty:
         return math.nan, {}
     last = ev.iloc[-1]
-    return float(last["trial"]), {c[len("reward_eval."):]: float(last[c]) for c in cols
+    return float(last[TRIAL]), {c[len(EVAL_PREFIX):]: float(last[c]) for c in cols
                                   if pd.notna(last[c])}
 
 
@@ -94,7 +97,7 @@ def per_object_matches(runs: Runs, cur: pd.Series, plain: pd.DataFrame | None = 
         r = runs.runs
         plain = r[~is_curriculum(r) & r["finished"]]
     keys = ("hand", "cpg", *SPLIT_KEYS, "seed", "trials_planned")
-    ok = [p["object"] == cur["held_out"] and all(_same(p[k], cur[k]) for k in keys)
+    ok = [p["object"] == cur["held_out"] and all(same_value(p[k], cur[k]) for k in keys)
           and all(_section(runs, p["run"], s) == _section(runs, cur["run"], s) for s in MATCH_SECTIONS)
           for _, p in plain.iterrows()]
     return plain[np.array(ok, dtype=bool)] if len(plain) else plain
@@ -173,70 +176,6 @@ def held_out_summary(table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 
 
-def _panels(df: pd.DataFrame) -> list[tuple[dict, str]]:
-    """(levels {cpg, learner, hand_scale, opposition}, title) per panel."""
-    vary = [k for k in SPLIT_KEYS if df[k].nunique(dropna=False) > 1]
-    out = []
-    for cpg in sorted(df["cpg"].unique(), key=cpg_sort_key):
-        for lv, _g in split_groups(df[df["cpg"] == cpg][list(SPLIT_KEYS)].drop_duplicates()):
-            title = cpg_label(cpg) + (f" · {split_label(lv, vary)}" if vary else "")
-            out.append(({"cpg": cpg, **lv}, title))
-    return out
-
-
-def _where(df: pd.DataFrame, lv: dict) -> pd.DataFrame:
-    for k, v in lv.items():
-        df = df[df[k].map(lambda x, v=v: _same(x, v))]
-    return df
-
-
-def plot_held_out(summary: pd.DataFrame, hand, table: pd.DataFrame | None = None):
-    """Bars: x = held-out object, one bar 'trained across objects' (its noise-free reward on the
-    held-out object) and one 'per-object training' (the matched runs' noise-free final reward),
-    mean ± std over seeds; the seeds' own values as dots (from ``table``). A panel per CPG ×
-    learner (× scale × opposition)."""
-    s = summary[summary["hand"] == hand]
-    panels = _panels(s) if len(s) else [({}, "")]
-    width = max(7.0, 1.3 + 1.9 * max(s["held_out"].nunique(), 1) * len(panels))
-    fig, axes = plt.subplots(1, len(panels), figsize=(width, 3.8), squeeze=False, sharey=True)
-    colours = {ACROSS: "tab:purple", PER_OBJECT: "tab:gray"}
-    for ax, (lv, title) in zip(axes[0], panels):
-        d = _where(s, lv) if lv else s
-        objs = list(dict.fromkeys(d["held_out"]))
-        x = np.arange(len(objs))
-        for k, (label, col, std, tcol) in enumerate(
-                ((ACROSS, "held_out_mean", "held_out_std", "held_out_reward_eval"),
-                 (PER_OBJECT, "per_object_mean", "per_object_std", "per_object_reward_eval"))):
-            e = d.set_index("held_out").reindex(objs)
-            m = e[col].to_numpy(float)
-            err = np.nan_to_num(e[std].to_numpy(float))
-            xs = x + (k - 0.5) * 0.38
-            ax.bar(xs, np.nan_to_num(m), width=0.36, yerr=err, capsize=3, color=colours[label],
-                   alpha=0.75, label=label)
-            for i, o in enumerate(objs):
-                if not np.isfinite(m[i]):
-                    ax.text(xs[i], 0, "none", ha="center", va="bottom", fontsize=7, color="0.4",
-                            rotation=90)
-                if table is not None:
-                    t = _where(table[(table["hand"] == hand) & table["finished"]], lv) if lv else table
-                    v = t.loc[t["held_out"] == o, tcol].dropna().to_numpy(float)
-                    ax.plot(np.full(len(v), xs[i]), v, "o", ms=3.5, color="k", alpha=0.7,
-                            label="seeds" if (i == 0 and k == 0) else None)
-        ax.set_xticks(x, objs, rotation=15)
-        ax.set_xlabel("held-out object")
-        ax.set_title(title, fontsize=9)
-        ax.grid(alpha=0.3, axis="y")
-    axes[0][0].set_ylabel("noise-free reward at the end (rad)")
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    if handles:
-        fig.legend(handles, labels, loc="upper right", bbox_to_anchor=(0.995, 0.93), ncol=len(labels),
-                   frameon=False, fontsize=8)
-    fig.suptitle(f"Held-out object — {hand_label(hand)} (noise-free reward at the last trial; "
-                 f"mean ± std over seeds)", x=0.02, y=0.99, ha="left", fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.86))
-    return fig
-
-
 TRAINED_MEAN = "mean (trained)"
 
 
@@ -245,93 +184,23 @@ def eval_curve_data(runs: Runs, hand, band: str = "std") -> pd.DataFrame:
     learner × scale × opposition) × series (each ``reward_eval.<object>``, and ``mean (trained)``
     = ``reward_eval``) × trial: mean over seeds, lo/hi (± std or min–max), ``n_seeds``,
     ``is_held_out``. Unfinished runs count with the evaluations they have."""
-    cols = ["hand", "held_out", "cpg", *SPLIT_KEYS, "series", "is_held_out", "trial", "mean", "lo",
+    cols = ["hand", "held_out", "cpg", *SPLIT_KEYS, "series", "is_held_out", TRIAL, "mean", "lo",
             "hi", "n_seeds"]
     r = runs.runs[is_curriculum(runs.runs) & (runs.runs["hand"] == hand)]
     if r.empty:
         return pd.DataFrame(columns=cols)
     t = runs.trials[runs.trials["run"].isin(set(r["run"]))]
-    ecols = [c for c in t.columns if c.startswith("reward_eval.") and t[c].notna().any()]
-    if "reward_eval" in t.columns:
-        ecols.append("reward_eval")
-    t = t[["run", "trial", *ecols]].dropna(subset=ecols, how="all")
-    long = t.melt(id_vars=["run", "trial"], value_vars=ecols, var_name="series", value_name="value")
+    ecols = [c for c in t.columns if c.startswith(EVAL_PREFIX) and t[c].notna().any()]
+    if REWARD_EVAL in t.columns:
+        ecols.append(REWARD_EVAL)
+    t = t[["run", TRIAL, *ecols]].dropna(subset=ecols, how="all")
+    long = t.melt(id_vars=["run", TRIAL], value_vars=ecols, var_name="series", value_name="value")
     long = long.dropna(subset=["value"])
-    long["series"] = long["series"].map(lambda c: TRAINED_MEAN if c == "reward_eval"
-                                        else c[len("reward_eval."):])
+    long["series"] = long["series"].map(lambda c: TRAINED_MEAN if c == REWARD_EVAL
+                                        else c[len(EVAL_PREFIX):])
     long["run"] = long["run"].astype(str)
     long = long.merge(r[["run", "hand", "held_out", "cpg", *SPLIT_KEYS]], on="run")
-    keys = ["hand", "held_out", "cpg", *SPLIT_KEYS, "series", "trial"]
+    keys = ["hand", "held_out", "cpg", *SPLIT_KEYS, "series", TRIAL]
     a = band_over_seeds(long, keys, "value", band)
     a["is_held_out"] = a["series"] == a["held_out"]
     return a[cols]
-
-
-def plot_eval_curves(data: pd.DataFrame, hand, band: str = "std"):
-    """A panel per held-out object × CPG × learner (...): each object's noise-free reward over
-    trials (mean over seeds), the held-out object thick black with its band, the trained objects
-    thin, their mean dashed."""
-    d = data[data["hand"] == hand]
-    panels = []
-    for lv, title in (_panels(d) if len(d) else []):
-        for held in sorted(_where(d, lv)["held_out"].dropna().unique()):
-            panels.append(({**lv, "held_out": held}, f"held out: {held} · {title}"))
-    n = max(len(panels), 1)
-    nc = min(n, 3)
-    nr = math.ceil(n / nc)
-    fig, axes = plt.subplots(nr, nc, figsize=(4.6 * nc, 3.3 * nr), squeeze=False, sharey=True)
-    palette = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    objects = sorted(o for o in d["series"].unique() if o != TRAINED_MEAN)
-    for ax, (lv, title) in zip(axes.flat, panels):
-        e = _where(d, lv)
-        for series in [*objects, TRAINED_MEAN]:
-            s = e[e["series"] == series]
-            if s.empty:
-                continue
-            if series == lv["held_out"]:
-                ax.fill_between(s["trial"], s["lo"], s["hi"], color="k", alpha=0.15, linewidth=0)
-                ax.plot(s["trial"], s["mean"], color="k", lw=2.4, marker="o", ms=3,
-                        label=f"{series} (held out)", zorder=5)
-            elif series == TRAINED_MEAN:
-                ax.plot(s["trial"], s["mean"], color="tab:purple", lw=1.8, ls="--", label=series, zorder=4)
-            else:
-                ax.plot(s["trial"], s["mean"], color=palette[objects.index(series) % len(palette)],
-                        lw=0.9, alpha=0.7, label=series)
-        ax.set_title(title, fontsize=9)
-        ax.set_xlabel("trial")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=6, ncol=2)
-    for ax in axes.flat[len(panels):]:
-        ax.set_axis_off()
-    for row in axes:
-        row[0].set_ylabel("noise-free reward (rad)")
-    band_txt = "± std" if band == "std" else "min–max"
-    fig.suptitle(f"Learning across objects — {hand_label(hand)} (noise-free evaluations, mean over "
-                 f"seeds; held-out object in black, band {band_txt})", x=0.02, ha="left", fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
-    return fig
-
-
-def draw_across_objects(runs: Runs, out_dir, formats=("png", "pdf"), band: str = "std") -> list:
-    """What draw_all writes when curriculum runs are loaded: across_objects.csv (a row per run),
-    across_objects_summary.csv, and per hand ``across_objects_<hand>`` (held-out bars) and
-    ``across_objects_curves_<hand>`` (evaluations over trials). [] without curriculum runs."""
-    if not is_curriculum(runs).any():
-        return []
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    table = held_out_table(runs)
-    summary = held_out_summary(table)
-    csv, scsv = out_dir / "across_objects.csv", out_dir / "across_objects_summary.csv"
-    table.to_csv(csv, index=False, float_format="%.4f")
-    summary.to_csv(scsv, index=False, float_format="%.4f")
-    out = [("across_objects_table", [csv], table), ("across_objects_summary", [scsv], summary)]
-    for hand in [h for h in runs.hands if (table["hand"] == h).any()]:
-        name = slug("across_objects", hand)
-        out.append((name, save(plot_held_out(summary, hand, table), out_dir, name, formats),
-                    summary[summary["hand"] == hand]))
-        d = eval_curve_data(runs, hand, band)
-        if len(d):
-            name = slug("across_objects_curves", hand)
-            out.append((name, save(plot_eval_curves(d, hand, band), out_dir, name, formats), d))
-    return out

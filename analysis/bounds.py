@@ -32,6 +32,7 @@ from . import paper_values
 from .across_objects import is_curriculum
 from .loading import (FINAL_FRACTION, SPLIT_KEYS, SLOTS, Runs, cpg_sort_key, final_reward, split_groups, split_label,
                       trials_per_row, varying_split_keys)
+from .markdown import table as markdown_table
 from .measures import one_swing
 from .selection import cpg_label, hand_label, hand_order, objects_of, out_vector_cell
 
@@ -72,9 +73,9 @@ def table5_comparison(runs: Runs, slot: str = "FE_I", skip: int = 100) -> pd.Dat
     for obj, size, shape in objects_of(cell) if len(cell) else []:
         for _, info in cell[cell["object"] == obj].sort_values("seed").iterrows():
             ro = runs.rollout(info["run"])
-            if ro is None or f"out.{slot}" not in ro.columns:
+            if ro is None or records.dof_column("out", slot) not in ro.columns:
                 continue
-            seg, _start, _imin = one_swing(ro[f"out.{slot}"].to_numpy(), skip)
+            seg, _start, _imin = one_swing(ro[records.dof_column("out", slot)].to_numpy(), skip)
             rows.append({"object": obj, "size": size, "shape": shape, "source": "run",
                          **{k: info.get(k) for k in SPLIT_KEYS}, "run": info["run"], "seed": info["seed"],
                          **swing_numbers(seg)})
@@ -94,26 +95,25 @@ def table5_comparison(runs: Runs, slot: str = "FE_I", skip: int = 100) -> pd.Dat
 
 def table5_markdown(t: pd.DataFrame) -> str:
     a = t.attrs
-    lines = [f"Table 5 number for number: one swing of out.{a.get('slot', 'FE_I')} (one period from a peak), "
+    lines = [f"Table 5 number for number: one swing of {records.dof_column('out', a.get('slot', 'FE_I'))} (one period from a peak), "
              f"the paper's (DLR/HIT II, index PIP) beside ours ({hand_label(a.get('hand'))}, "
-             f"{cpg_label(a.get('cpg'))}, the last noise-free rollout of each seed).", "",
-             f"| object | source | minimum | maximum | samples per swing | within {NEAR_BOUND:.0%} of 0 | "
-             f"within {NEAR_BOUND:.0%} of 1 | at 0 | at 1 |", "|---" * 9 + "|"]
+             f"{cpg_label(a.get('cpg'))}, the last noise-free rollout of each seed).", ""]
+    numbers = ["minimum", "maximum", "samples per swing", f"within {NEAR_BOUND:.0%} of 0",
+               f"within {NEAR_BOUND:.0%} of 1", "at 0", "at 1"]
     keys = varying_split_keys(t[t["source"] != "paper"])
+    rows = []
     for r in t.itertuples():
         level = split_label({k: getattr(r, k) for k in keys}, keys)
         src = "paper" if r.source == "paper" else f"seed {r.seed}" + (f" · {level}" if level else "")
-        lines.append(f"| {r.size} {r.shape} | {src} | {r.minimum:.2f} | {r.maximum:.2f} | {r.samples_per_swing} | "
-                     f"{r.near_0} | {r.near_1} | {r.at_0} | {r.at_1} |")
-    ranges = table5_ranges(t)
+        rows.append([f"{r.size} {r.shape}", src, f"{r.minimum:.2f}", f"{r.maximum:.2f}", r.samples_per_swing,
+                     r.near_0, r.near_1, r.at_0, r.at_1])
+    lines += markdown_table(["object", "source", *numbers], rows)
     lines += ["", "Over seeds: per sphere and source, the lowest–highest of each number above (the number of "
-              "seeds in brackets).", "",
-              f"| sphere | source (seeds) | minimum | maximum | samples per swing | within {NEAR_BOUND:.0%} of 0 "
-              f"| within {NEAR_BOUND:.0%} of 1 | at 0 | at 1 |", "|---" * 9 + "|"]
-    for r in ranges.itertuples():
-        cells = [_span(getattr(r, f"{c}_lo"), getattr(r, f"{c}_hi"), ".2f" if c in ("minimum", "maximum") else "d")
-                 for c in SWING_COLUMNS]
-        lines.append(f"| {r.size} | {r.source} ({r.n}) | " + " | ".join(cells) + " |")
+              "seeds in brackets).", ""]
+    lines += markdown_table(["sphere", "source (seeds)", *numbers], (
+        [r.size, f"{r.source} ({r.n})", *(_span(getattr(r, f"{c}_lo"), getattr(r, f"{c}_hi"),
+                                                ".2f" if c in ("minimum", "maximum") else "d") for c in SWING_COLUMNS)]
+        for r in table5_ranges(t).itertuples()))
     return "\n".join(lines) + "\n"
 
 
@@ -194,7 +194,7 @@ def pinned_parameters(runs: Runs) -> pd.DataFrame:
             continue
         last = [ro for ro in records.rollouts_of(Path(info["path"])) if ro.object is None][-1:]
         source, y = learned_parameters(network, last[0].y if last else None, trials.get_group(info["run"]),
-                                       float(records.setting(settings, "final_fraction", FINAL_FRACTION)))
+                                       float(info["final_fraction"]))
         rows.append({**{k: info.get(k) for k in RUN_COLUMNS[:5 + len(SPLIT_KEYS)]}, "source": source,
                      **pinned_shares(y)})
     return pd.DataFrame(rows, columns=RUN_COLUMNS)

@@ -26,7 +26,8 @@ from .learning_speed import EARLY_FRACTION
 from .selection import cpg_label, hand_label
 from .loading import (SIZES, SPLIT_KEYS, cpg_key, cpg_sort_key, rows_at, split_groups, split_label,
                       varying_split_keys)
-from .tables import write_csv_and_markdown
+from .markdown import table as markdown_table
+from .markdown import write_csv_and_markdown
 
 MIXTURE_L1 = 0.5     # of 2: a quarter of the way from one mixture to a disjoint one
 SAME_REWARD = 0.10   # the seeds' final rewards within 10% of their largest (max − min ≤ 10% of max)
@@ -279,11 +280,10 @@ def to_markdown(claims: pd.DataFrame, left_out: str = "") -> str:
     for levels, c in (split_groups(claims) if keys else [({}, claims)]):
         if keys:
             lines += [f"### {split_label(levels, keys)}", ""]
-        lines += ["| # | check | here | paper's table, same cells |", "|---|---|---|---|"]
-        for r in c.itertuples():
-            paper = (f"{int(r.paper_holds)} of {int(r.paper_of)} — {r.paper_detail}"
-                     if np.isfinite(r.paper_holds) else "—")
-            lines.append(f"| {r.claim} | {r.check} | {r.holds} of {r.of} — {r.detail} | {paper} |")
+        lines += markdown_table(["#", "check", "here", "paper's table, same cells"],
+                                ([r.claim, r.check, f"{r.holds} of {r.of} — {r.detail}",
+                                  f"{int(r.paper_holds)} of {int(r.paper_of)} — {r.paper_detail}"
+                                  if np.isfinite(r.paper_holds) else "—"] for r in c.itertuples()))
         lines.append("")
     lines.append("Means over finished seeds of the final reward (mean over the last 5% of trials); best "
                  "CPG per hand and object. The paper's column runs the same checks on its Tables 3–4, "

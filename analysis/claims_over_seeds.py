@@ -41,7 +41,8 @@ import pandas as pd
 from . import claims, learning_speed, paper_values
 from .loading import CPG_ORDER, SIZES, SPLIT_KEYS, Runs, cpg_key, rows_at, split_groups, split_label, varying_split_keys
 from .selection import cpg_label, hand_label, objects_of
-from .tables import write_csv_and_markdown
+from .markdown import table as markdown_table
+from .markdown import write_csv_and_markdown
 
 REPLICATES = 2000
 BOOTSTRAP_SEED = 0
@@ -458,14 +459,14 @@ def side_by_side(checks: pd.DataFrame, keys: list[str]) -> list[str]:
     groups = split_groups(checks, keys)
     labels = [split_label(lv, keys) for lv, _ in groups]
     order = list(dict.fromkeys(zip(checks["claim"], checks["check"])))
-    lines = ["| # | check | " + " | ".join(labels) + " |", "|---|---|" + "---|" * len(labels)]
+    rows = []
     for claim, check in order:
         cells = []
         for _lv, g in groups:
             r = next(g[(g["claim"] == claim) & (g["check"] == check)].itertuples(), None)
             cells.append("—" if r is None else f"**{r.verdict}** {_count(r)}")
-        lines.append(f"| {claim} | {check} | " + " | ".join(cells) + " |")
-    return lines + [""]
+        rows.append([claim, check, *cells])
+    return markdown_table(["#", "check", *labels], rows) + [""]
 
 
 def to_markdown(c: SeedClaims, left_out: str = "") -> str:
@@ -478,25 +479,21 @@ def to_markdown(c: SeedClaims, left_out: str = "") -> str:
     for levels, checks in (split_groups(c.checks, keys) if keys else [({}, c.checks)]):
         if keys:
             lines += [f"### {split_label(levels, keys)}", ""]
-        lines += [f"| # | check | verdict | units with estimate > 0 [{CONFIDENCE:.0%}] | bar | units held / not held / "
-                  "undecided / too few seeds |", "|---|---|---|---|---|---|"]
-        for r in checks.itertuples():
-            count = _count(r)
-            bar = "—" if pd.isna(r.bar) else f"{r.bar} ({r.bar_from})"
-            lines.append(f"| {r.claim} | {r.check} | **{r.verdict}** | {count} | {bar} | "
-                         f"{r.held} / {r.not_held} / {r.undecided} / {r.too_few} |")
+        lines += markdown_table(
+            ["#", "check", "verdict", f"units with estimate > 0 [{CONFIDENCE:.0%}]", "bar",
+             "units held / not held / undecided / too few seeds"],
+            ([r.claim, r.check, f"**{r.verdict}**", _count(r), "—" if pd.isna(r.bar) else f"{r.bar} ({r.bar_from})",
+              f"{r.held} / {r.not_held} / {r.undecided} / {r.too_few}"] for r in checks.itertuples()))
         lines.append("")
         units = rows_at(c.units, levels)
         for r in checks.itertuples():
             u = units[(units["check"] == r.check) & (units["claim"] == r.claim)]
-            lines += [f"#### {r.claim}. {r.check}", "", f"Estimate: {r.comparison} (> 0: as the paper claims).", "",
-                      "| unit | estimate [interval] | seeds agreeing | verdict | paper | detail |",
-                      "|---|---|---|---|---|---|"]
-            for x in u.itertuples():
-                agree = "—" if pd.isna(x.seeds_agree) else f"{x.seeds_agree} of {x.n_seeds}"
-                paper = "—" if not np.isfinite(x.paper) else claims.short_number(x.paper)
-                lines.append(f"| {x.unit} | {_interval(x.estimate, x.ci_lo, x.ci_hi)} | {agree} | {x.verdict} | "
-                             f"{paper} | {x.detail} |")
+            lines += [f"#### {r.claim}. {r.check}", "", f"Estimate: {r.comparison} (> 0: as the paper claims).", ""]
+            lines += markdown_table(
+                ["unit", "estimate [interval]", "seeds agreeing", "verdict", "paper", "detail"],
+                ([x.unit, _interval(x.estimate, x.ci_lo, x.ci_hi),
+                  "—" if pd.isna(x.seeds_agree) else f"{x.seeds_agree} of {x.n_seeds}", x.verdict,
+                  "—" if not np.isfinite(x.paper) else claims.short_number(x.paper), x.detail] for x in u.itertuples()))
             lines.append("")
     lines.append(f"Intervals: {CONFIDENCE:.0%} percentile bootstrap over seeds ({REPLICATES} replicates, paired by "
                  "seed). "

@@ -36,6 +36,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from cpg_lab.app.outputs import FIRST_HYDRA, HYDRA, IDENTITY, RESULT, ROLLOUTS, TRIALS, atomic_write_bytes
+from cpg_lab.records import TRIAL
 
 from .loading import ROWS_COLUMN, find_run_dirs, rollout_files
 
@@ -46,13 +47,13 @@ def downsample_trials(trials: pd.DataFrame, every: int) -> pd.DataFrame:
     """Bins of ``every`` consecutive trials: numeric means (NaN-aware), first value otherwise."""
     if every < 1:
         raise ValueError(f"every must be >= 1, got {every}")
-    t = trials.sort_values("trial", kind="stable").reset_index(drop=True)
+    t = trials.sort_values(TRIAL, kind="stable").reset_index(drop=True)
     weights = t[ROWS_COLUMN].to_numpy() if ROWS_COLUMN in t else np.ones(len(t), dtype=np.int64)
     b = np.arange(len(t)) // every
-    numeric = [c for c in t.columns if c not in ("trial", ROWS_COLUMN) and pd.api.types.is_numeric_dtype(t[c])]
-    other = [c for c in t.columns if c not in ("trial", ROWS_COLUMN, *numeric)]
+    numeric = [c for c in t.columns if c not in (TRIAL, ROWS_COLUMN) and pd.api.types.is_numeric_dtype(t[c])]
+    other = [c for c in t.columns if c not in (TRIAL, ROWS_COLUMN, *numeric)]
     g = t.groupby(b, sort=True)
-    out = pd.DataFrame({"trial": g["trial"].first().to_numpy(),
+    out = pd.DataFrame({TRIAL: g[TRIAL].first().to_numpy(),
                         ROWS_COLUMN: pd.Series(weights).groupby(b).sum().to_numpy()})
     for c in numeric:
         x = t[c].to_numpy(dtype=float)

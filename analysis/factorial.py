@@ -3,7 +3,7 @@ thumb opposition at once; a 2 × 2 factorial on one hand (``hand.scale`` × ``ha
 conf/experiment/opposition_vs_size.yaml) separates the two.
 
     t = factorial_table(runs)        # tidy: cells (n, mean, std, 95% CI) + effects (95% CI)
-    fig = plot_interaction(t)        # interaction plot: x = size, a line per opposition level
+    fig = analysis.figures.factorial.plot_interaction(t)   # x = size, a line per opposition level
     verdict(t)                       # "size, not opposition", ...: the pooled intervals' answer
 
 Statistics (docs/analysis.md, "Size × opposition factorial"):
@@ -17,7 +17,8 @@ Statistics (docs/analysis.md, "Size × opposition factorial"):
   main effect of A = mean over B of (A1 − A0), main effect of B likewise, interaction
   = (A1B1 − A1B0) − (A0B1 − A0B0). Each is a linear contrast Σ cᵢ·meanᵢ of independent cell means,
   se = √(Σ cᵢ² sᵢ²/nᵢ); the 95% CI is **Welch**: t quantile at the Welch–Satterthwaite df
-  (Σ cᵢ² sᵢ²/nᵢ)² / Σ (cᵢ² sᵢ²/nᵢ)² / (nᵢ − 1). Deterministic (no resampling); needs n ≥ 2 per cell.
+  (Σ cᵢ² sᵢ²/nᵢ)² / Σ (cᵢ² sᵢ²/nᵢ)² / (nᵢ − 1) (``statistics.contrast``). Deterministic (no
+  resampling); needs n ≥ 2 per cell.
 - **Pooled** rows (object = cpg = "all", per hand): the same contrasts with weights 1/K over the
   K complete blocks (every cell with a finished run), i.e. the unweighted mean over objects × CPGs
   of the block's cell means / effects, with the same Welch CI.
@@ -31,10 +32,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .figures.common import plt, save
-from .selection import cpg_label, hand_label, hand_order, slug
 from .loading import Runs, cpg_sort_key
-from .tables import write_csv_and_markdown
+from .markdown import table as markdown_table
+from .markdown import write_csv_and_markdown
+from .selection import cpg_label, hand_label, hand_order
+from .statistics import contrast
 
 FACTORS = ("hand_scale", "opposition")
 POOLED = "all"
@@ -43,83 +45,6 @@ LEVEL_ORDER = {"opposition": ("active", "fixed")}   # level 0 = the iCub's own t
 FACTOR_NAMES = {"hand_scale": "size", "opposition": "opposition"}
 COLUMNS = ["kind", "hand", "object", "cpg", "effect", "contrast", "n", "n_unfinished", "mean",
            "std", "se", "df", "ci_lo", "ci_hi", "seeds", "n_blocks"]
-
-
-# --- Student t quantile without scipy ---------------------------------------------------------
-
-def _betacf(a: float, b: float, x: float) -> float:
-    """Continued fraction of the regularised incomplete beta (modified Lentz)."""
-    tiny, qab, qap, qam = 1e-300, a + b, a + 1.0, a - 1.0
-    c, d = 1.0, 1.0 - qab * x / qap
-    d = 1.0 / (d if abs(d) > tiny else tiny)
-    h = d
-    for m in range(1, 400):
-        m2 = 2 * m
-        aa = m * (b - m) * x / ((qam + m2) * (a + m2))
-        d = 1.0 + aa * d
-        d = 1.0 / (d if abs(d) > tiny else tiny)
-        c = 1.0 + aa / c
-        c = c if abs(c) > tiny else tiny
-        h *= d * c
-        aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2))
-        d = 1.0 + aa * d
-        d = 1.0 / (d if abs(d) > tiny else tiny)
-        c = 1.0 + aa / c
-        c = c if abs(c) > tiny else tiny
-        delta = d * c
-        h *= delta
-        if abs(delta - 1.0) < 1e-15:
-            break
-    return h
-
-
-def _betainc(a: float, b: float, x: float) -> float:
-    """Regularised incomplete beta I_x(a, b)."""
-    if x <= 0.0:
-        return 0.0
-    if x >= 1.0:
-        return 1.0
-    lbt = math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b) + a * math.log(x) + b * math.log1p(-x)
-    if x < (a + 1.0) / (a + b + 2.0):
-        return math.exp(lbt) * _betacf(a, b, x) / a
-    return 1.0 - math.exp(lbt) * _betacf(b, a, 1.0 - x) / b
-
-
-def t_quantile(p: float, df: float) -> float:
-    """Quantile of Student's t with (real) ``df`` degrees of freedom, p in (0.5, 1)."""
-    if not np.isfinite(df) or df <= 0:
-        return float("nan")
-    if df > 1e7:
-        df = 1e7
-    tail = 2.0 * (1.0 - p)                   # P(|T| > t) = I_{df/(df+t²)}(df/2, 1/2)
-    lo, hi = 0.0, 1.0
-    while _betainc(df / 2, 0.5, df / (df + hi * hi)) > tail:
-        hi *= 2.0
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if _betainc(df / 2, 0.5, df / (df + mid * mid)) > tail:
-            lo = mid
-        else:
-            hi = mid
-        if hi - lo < 1e-12 * max(1.0, hi):
-            break
-    return 0.5 * (lo + hi)
-
-
-def contrast(coefs, means, stds, ns, level: float = 0.95) -> dict:
-    """Σ cᵢ·meanᵢ over independent groups, its se, Welch–Satterthwaite df and t CI."""
-    c, m = np.asarray(coefs, float), np.asarray(means, float)
-    s, n = np.asarray(stds, float), np.asarray(ns, float)
-    est = float(np.sum(c * m))
-    out = {"mean": est, "se": np.nan, "df": np.nan, "ci_lo": np.nan, "ci_hi": np.nan}
-    if not np.isfinite(est) or np.any(n < 2) or not np.all(np.isfinite(s)):
-        return out
-    v = c * c * s * s / n
-    se = float(math.sqrt(v.sum()))
-    df = float(v.sum() ** 2 / np.sum(v * v / (n - 1))) if se > 0 else float(np.sum(n - 1))
-    half = t_quantile(0.5 + level / 2, df) * se
-    out.update(se=se, df=df, ci_lo=est - half, ci_hi=est + half)
-    return out
 
 
 # --- levels and labels ------------------------------------------------------------------------
@@ -318,80 +243,13 @@ def verdict(table: pd.DataFrame, hand="icub") -> str | None:
     return out + (f" ({' and '.join(better)} better)" if better else "")
 
 
-# --- the interaction plot ---------------------------------------------------------------------
+# --- files ------------------------------------------------------------------------------------
 
-LINE_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange")
-
-
-def _factors_of(table: pd.DataFrame) -> tuple[str, str]:
+def factors_of(table: pd.DataFrame) -> tuple[str, str]:
+    """The two factor columns of a factorial_table (after ``cpg``)."""
     i = list(table.columns).index("cpg")
     return table.columns[i + 1], table.columns[i + 2]
 
-
-def plot_interaction(table: pd.DataFrame, hand=None, level: float = 0.95):
-    """Interaction plot: a panel per object (columns) × CPG (rows), plus a 'pooled' panel at the
-    top right (mean over objects × CPGs). x = the first factor (size: 'iCub size', 'DLR size'),
-    a line per level of the second (opposition), error bars the 95% CI of the cell mean; each
-    panel notes the interaction estimate and its CI."""
-    fa, fb = _factors_of(table)
-    hands = list(dict.fromkeys(table["hand"]))
-    hand = hands[0] if hand is None else hand
-    t = table[(table["hand"] == hand) & (table["kind"] == "cell")]
-    eff = table[(table["hand"] == hand) & (table["kind"] == "effect")]
-    la, lb = factor_levels(t[fa], fa), factor_levels(t[fb], fb)
-    objs = [o for o in dict.fromkeys(t["object"]) if o != POOLED]
-    cpgs = sorted({c for c in t["cpg"] if c != POOLED}, key=cpg_sort_key)
-    pooled = (t["object"] == POOLED).any()
-    nr, nc = max(len(cpgs), 1), len(objs) + int(pooled)
-    fig = plt.figure(figsize=(2.9 * nc + 0.8, 2.5 * nr + 1.0))
-    gs = fig.add_gridspec(nr, nc)
-    panels = [(r, c, obj, cpg) for r, cpg in enumerate(cpgs) for c, obj in enumerate(objs)]
-    if pooled:
-        panels.append((0, len(objs), POOLED, POOLED))
-    first = None
-    dodge = 0.06 * (np.arange(len(lb)) - (len(lb) - 1) / 2)
-    for r, c, obj, cpg in panels:
-        ax = fig.add_subplot(gs[r, c], sharey=first)
-        first = first or ax
-        d = t[(t["object"] == obj) & (t["cpg"] == cpg)]
-        for j, b in enumerate(lb):
-            e = d[d[fb] == b].set_index(fa).reindex(la)
-            x = np.arange(len(la)) + dodge[j]
-            m = e["mean"].to_numpy(float)
-            lo = np.where(np.isfinite(e["ci_lo"]), m - e["ci_lo"], 0.0)
-            hi = np.where(np.isfinite(e["ci_hi"]), e["ci_hi"] - m, 0.0)
-            ax.errorbar(x, m, yerr=[lo, hi], marker="o", ms=4, capsize=3, lw=1.3,
-                        color=LINE_COLOURS[j % len(LINE_COLOURS)], label=level_label(fb, b, hand))
-        ax.set_xticks(range(len(la)), [level_label(fa, a, hand) for a in la])
-        ax.set_xlim(-0.4, len(la) - 0.6)
-        ax.margins(y=0.18)     # room for the interaction note
-        ax.grid(alpha=0.3)
-        if obj == POOLED:
-            k = int(d["n_blocks"].max()) if len(d) else 0
-            ax.set_title(f"pooled ({k} object × CPG blocks)", fontsize=9)
-        else:
-            ax.set_title(f"{obj} · {cpg_label(cpg)}", fontsize=9)
-        if c == 0 or obj == POOLED:
-            ax.set_ylabel("final reward (rad)")
-        ie = eff[(eff["object"] == obj) & (eff["cpg"] == cpg) & (eff["effect"] == f"{fa}:{fb}")]
-        if len(ie) and np.isfinite(ie["mean"].iloc[0]):
-            e = ie.iloc[0]
-            ci = (f" [{e['ci_lo']:.2f}, {e['ci_hi']:.2f}]" if np.isfinite(e["ci_lo"]) else "")
-            ax.text(0.03, 0.97, f"interaction {e['mean']:.2f}{ci}", transform=ax.transAxes,
-                    ha="left", va="top", fontsize=7)
-        if d["mean"].isna().all():
-            ax.text(0.5, 0.5, "no finished runs", transform=ax.transAxes, ha="center", va="center",
-                    color="0.5")
-    if first is not None:
-        handles, labels = first.get_legend_handles_labels()
-        fig.legend(handles, labels, loc="upper right", ncol=len(labels), frameon=False)
-    fig.suptitle(f"Size × thumb opposition — {hand_label(hand)} (final reward: mean over seeds, "
-                 f"{level:.0%} CI)", x=0.02, ha="left", fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
-    return fig
-
-
-# --- files ------------------------------------------------------------------------------------
 
 def _fmt_ci(e) -> str:
     if not np.isfinite(e["mean"]):
@@ -403,7 +261,7 @@ def _fmt_ci(e) -> str:
 
 def to_markdown(table: pd.DataFrame, level: float = 0.95) -> str:
     """Per hand: the cells (object × CPG rows, a column per factor cell) and the effects."""
-    fa, fb = _factors_of(table)
+    fa, fb = factors_of(table)
     lines = []
     for hand, h in table.groupby("hand", sort=False):
         cells = h[h["kind"] == "cell"]
@@ -412,10 +270,8 @@ def to_markdown(table: pd.DataFrame, level: float = 0.95) -> str:
         blocks = list(dict.fromkeys(zip(h["object"], h["cpg"])))
         name = lambda o, c: ("pooled", "all") if o == POOLED else (o, cpg_label(c))  # noqa: E731
         lines += [f"### {hand_label(hand)} — size × thumb opposition", "",
-                  "Final reward per cell: mean [95% CI] (n finished seeds).", "",
-                  "| object | CPG | " + " | ".join(f"{level_label(fa, a, hand)}, "
-                                                   f"{level_label(fb, b, hand)}" for a, b in combos)
-                  + " |", "|---|---|" + "---|" * len(combos)]
+                  "Final reward per cell: mean [95% CI] (n finished seeds).", ""]
+        rows = []
         for o, c in blocks:
             d = cells[(cells["object"] == o) & (cells["cpg"] == c)]
             vals = []
@@ -428,20 +284,21 @@ def to_markdown(table: pd.DataFrame, level: float = 0.95) -> str:
                 unf = e["n_unfinished"]
                 vals.append(_fmt_ci(e) + f" (n={e['n']}" + (f", {unf} unfinished" if unf else "")
                             + ")")
-            lines.append("| " + " | ".join(name(o, c)) + " | " + " | ".join(vals) + " |")
+            rows.append([*name(o, c), *vals])
+        lines += markdown_table(["object", "CPG", *(f"{level_label(fa, a, hand)}, {level_label(fb, b, hand)}"
+                                                    for a, b in combos)], rows)
         effs = h[h["kind"] == "effect"]
         if len(effs):
             terms = list(dict.fromkeys(effs["effect"]))
             heads = [effs.loc[effs["effect"] == t, "contrast"].iloc[0] if t != f"{fa}:{fb}"
                      else "interaction" for t in terms]
-            lines += ["", "Effects: estimate [95% Welch CI].", "",
-                      "| object | CPG | " + " | ".join(heads) + " |",
-                      "|---|---|" + "---|" * len(terms)]
+            lines += ["", "Effects: estimate [95% Welch CI].", ""]
+            rows = []
             for o, c in blocks:
                 d = effs[(effs["object"] == o) & (effs["cpg"] == c)]
-                vals = [_fmt_ci(d[d["effect"] == t].iloc[0]) if (d["effect"] == t).any() else ""
-                        for t in terms]
-                lines.append("| " + " | ".join(name(o, c)) + " | " + " | ".join(vals) + " |")
+                rows.append([*name(o, c), *(_fmt_ci(d[d["effect"] == t].iloc[0]) if (d["effect"] == t).any() else ""
+                                            for t in terms)])
+            lines += markdown_table(["object", "CPG", *heads], rows)
             inter = effs.loc[effs["effect"] == f"{fa}:{fb}", "contrast"]
             if len(inter):
                 lines += ["", f"interaction = {inter.iloc[0]}."]
@@ -459,18 +316,3 @@ def to_markdown(table: pd.DataFrame, level: float = 0.95) -> str:
 
 def write_factorial(table: pd.DataFrame, out_dir) -> list[Path]:
     return write_csv_and_markdown(table, out_dir, "factorial", to_markdown(table))
-
-
-def draw_factorial(runs: Runs, out_dir, formats=("png", "pdf"), factors=FACTORS) -> list:
-    """What draw_all writes: [(name, files, data)] — nothing unless some hand's runs take two or
-    more levels of each factor (``factorial_hands``)."""
-    hands = factorial_hands(runs, factors)
-    if not hands:
-        return []
-    table = factorial_table(runs.runs[runs.runs["hand"].isin(hands)], factors)
-    out = [("factorial_table", write_factorial(table, out_dir), table)]
-    for hand in hands:
-        name = slug("factorial", hand)
-        out.append((name, save(plot_interaction(table, hand), out_dir, name, formats),
-                    table[table["hand"] == hand]))
-    return out

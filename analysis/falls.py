@@ -19,6 +19,7 @@ import pandas as pd
 
 from .learning_speed import FELL_FRACTION, run_speed_table
 from .loading import NoRunsError, load_runs, same_numbers_key
+from .markdown import table as markdown_table
 
 ROOT = Path(__file__).resolve().parent / "reference"
 COLUMNS = ["experiment", "runs", "counted", "not_counted", "fell", "fallen"]
@@ -63,9 +64,8 @@ def experiment_speed_tables(root: Path, window: int = 50) -> tuple[dict[str, pd.
 
 
 def to_markdown(counts: pd.DataFrame, window: int) -> str:
-    lines = ["| experiment | fell | of runs counted | runs not counted | which |", "|---|---|---|---|---|"]
-    lines += [f"| {r.experiment} | {r.fell} | {r.counted} | {r.not_counted} | {r.fallen} |"
-              for r in counts.itertuples()]
+    lines = markdown_table(["experiment", "fell", "of runs counted", "runs not counted", "which"],
+                           ([r.experiment, r.fell, r.counted, r.not_counted, r.fallen] for r in counts.itertuples()))
     lines += ["", f"Fell: final reward below {FELL_FRACTION:.0%} of the peak of the {window}-trial moving average. "
                   "Not counted: unfinished runs and runs trained across objects."]
     return "\n".join(lines) + "\n"

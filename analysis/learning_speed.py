@@ -29,10 +29,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from cpg_lab.records import REWARD, TRIAL
+
 from .selection import cpg_label, hand_label, moving_average, objects_of
-from .loading import (FINAL_FRACTION, SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, rows_at,
+from .loading import (SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, rows_at,
                       rows_for_window, split_groups, split_label, trials_per_row, varying_split_keys)
-from .tables import write_csv_and_markdown
+from .markdown import table as markdown_table
+from .markdown import write_csv_and_markdown
 
 EARLY_FRACTION = 0.2
 HALF = 0.5
@@ -78,13 +81,13 @@ def early_reward(rewards: np.ndarray, fraction: float = EARLY_FRACTION, trials_i
 
 def _trials_done(g: pd.DataFrame) -> np.ndarray:
     w = trials_per_row(g)
-    return g["trial"].to_numpy(dtype=float) + (1.0 if w is None else w)
+    return g[TRIAL].to_numpy(dtype=float) + (1.0 if w is None else w)
 
 
 def _curve(g: pd.DataFrame, window: int) -> tuple[np.ndarray, np.ndarray]:
     """(trials done, moving average of the reward over ``window`` trials) of one run's trials (the
     loader keeps them in trial order)."""
-    return _trials_done(g), moving_average(g["reward"].to_numpy(dtype=float), rows_for_window(g, window))
+    return _trials_done(g), moving_average(g[REWARD].to_numpy(dtype=float), rows_for_window(g, window))
 
 
 def trials_to_reach(trials_of_run: pd.DataFrame, level: float, window: int, n_trials: float) -> float:
@@ -112,13 +115,13 @@ def run_speed_table(runs: Runs, window: int = 50, early: float = EARLY_FRACTION)
                                                    *SPLIT_KEYS)},
                "final_reward": fin,
                "trials_to_half": trials_to_level(done, smoothed, HALF * fin),
-               "early_reward": early_reward(g["reward"].to_numpy(dtype=float), early, w),
+               "early_reward": early_reward(g[REWARD].to_numpy(dtype=float), early, w),
                "peak_reward": peak, "fell_at": fell_at,
                "n_trials": float(np.sum(w)) if w is not None else float(len(g))}
         for j in GATES:
             c = f"gate.{j}"
             if c in g.columns and g[c].notna().any():
-                row[c] = final_reward(g[c].to_numpy(dtype=float), FINAL_FRACTION, w)
+                row[c] = final_reward(g[c].to_numpy(dtype=float), float(r["final_fraction"]), w)
         rows.append(row)
     out = pd.DataFrame(rows)
     if out.empty:
@@ -238,10 +241,7 @@ def to_markdown(summary: pd.DataFrame, mixtures: pd.DataFrame, window: int = 50,
             names = "/".join(cpgs)
             lines.append(f"### {hand_label(hand)}" + (f" — {split_label(levels, keys)}" if keys else ""))
             lines.append("")
-            lines.append(f"| object | first {EARLY_FRACTION:.0%}, {names} | trials to ½ own final, {names} | "
-                         "best single | level | trials to it, H vs best single | H faster / earlier | "
-                         f"n {names} |")
-            lines.append("|---" * 8 + "|")
+            rows = []
             nf = ne = nb = 0
             for obj, _size, _shape in objects_of(h):
                 o = h[h["object"] == obj]
@@ -256,9 +256,11 @@ def to_markdown(summary: pd.DataFrame, mixtures: pd.DataFrame, window: int = 50,
                     nf += bool(f == 1)
                     verdict = f"{'—' if not np.isfinite(f) else 'yes' if f else 'no'} / {'yes' if er else 'no'}"
                 n = "/".join(str(int(o.loc[c, "n"])) if c in o.index else "0" for c in cpgs)
-                lines.append(f"| {obj} | {_per_cpg(o, cpgs, 'early_reward', '{:.1f}')} | "
-                             f"{_per_cpg(o, cpgs, 'trials_to_half', '{:.0f}')} | {best} | {level} | {vs} | "
-                             f"{verdict} | {n} |")
+                rows.append([obj, _per_cpg(o, cpgs, 'early_reward', '{:.1f}'),
+                             _per_cpg(o, cpgs, 'trials_to_half', '{:.0f}'), best, level, vs, verdict, n])
+            lines += markdown_table(["object", f"first {EARLY_FRACTION:.0%}, {names}",
+                                     f"trials to ½ own final, {names}", "best single", "level",
+                                     "trials to it, H vs best single", "H faster / earlier", f"n {names}"], rows)
             if nb:
                 lines.append("")
                 lines.append(f"CPG-H reaches the common level before the best single CPG on {nf} of {nb} "
@@ -274,14 +276,12 @@ def to_markdown(summary: pd.DataFrame, mixtures: pd.DataFrame, window: int = 50,
     if len(mixtures):
         lines.append("### CPG-H gate mixtures across seeds")
         lines.append("")
-        lines.append("| hand | object | seeds | final rewards | final gates (per seed) | reward CV | "
-                     "max gate L1 (seeds) |")
-        lines.append("|---|---|---|---|---|---|---|")
-        for _, m in mixtures.iterrows():
-            pair = f" ({m['pair']})" if m["pair"] else ""
-            lines.append(f"| {hand_label(m['hand'])} | {m['object']} | {m['seeds']} | {m['final_rewards']} | "
-                         f"{m['gates']} | {_num(m['reward_cv'], '{:.2f}')} | "
-                         f"{_num(m['max_gate_distance'], '{:.2f}')}{pair} |")
+        lines += markdown_table(
+            ["hand", "object", "seeds", "final rewards", "final gates (per seed)", "reward CV", "max gate L1 (seeds)"],
+            ([hand_label(m["hand"]), m["object"], m["seeds"], m["final_rewards"], m["gates"],
+              _num(m["reward_cv"], "{:.2f}"),
+              _num(m["max_gate_distance"], "{:.2f}") + (f" ({m['pair']})" if m["pair"] else "")]
+             for _, m in mixtures.iterrows()))
         lines.append("")
         lines.append("Final gates: the selector's s_j (Eq 5) averaged over the last 5% of trials; "
                      "L1 distance between two seeds' gate vectors: 0 = the same mixture, 2 = disjoint.")
@@ -294,11 +294,9 @@ def to_markdown(summary: pd.DataFrame, mixtures: pd.DataFrame, window: int = 50,
                      f"their {window}-trial moving average" + (":" if len(fallen) else "."))
         if len(fallen):
             lines.append("")
-            lines.append("| hand | object | CPG | seed | peak | final | fell at trial |")
-            lines.append("|---|---|---|---|---|---|---|")
-            for _, f in fallen.iterrows():
-                lines.append(f"| {hand_label(f['hand'])} | {f['object']} | {cpg_label(f['cpg'])} | {f['seed']} | "
-                             f"{f['peak_reward']:.1f} | {f['final_reward']:.2f} | {_num(f['fell_at'])} |")
+            lines += markdown_table(["hand", "object", "CPG", "seed", "peak", "final", "fell at trial"], (
+                [hand_label(f["hand"]), f["object"], cpg_label(f["cpg"]), f["seed"], f"{f['peak_reward']:.1f}",
+                 f"{f['final_reward']:.2f}", _num(f["fell_at"])] for _, f in fallen.iterrows()))
         lines.append("")
     return "\n".join(lines) + "\n"
 

@@ -23,7 +23,7 @@ from cpg_lab import records
 from cpg_lab.app.outputs import FIRST_HYDRA, HYDRA, IDENTITY, ROLLOUTS
 from cpg_lab.config.schema import CpgConfig, HandConfig, ObjectConfig, PhysicsConfig, TaskConfig, ThumbConfig
 from cpg_lab.records import DOF_SLOTS as SLOTS  # noqa: F401 - the analysis's name for them
-from cpg_lab.records import FINAL_FRACTION, ROWS_COLUMN, final_reward  # noqa: F401 - re-exported
+from cpg_lab.records import CONTROL_DT, FINAL_FRACTION, ROWS_COLUMN, STEP, final_reward  # noqa: F401 - re-exported
 
 SIZES = ("small", "medium", "large")
 SHAPES = ("sphere", "cylinder", "cube")
@@ -286,7 +286,7 @@ class Runs:
                     if df is not None:
                         parts.append(df)
             self._rollouts = (pd.concat(parts, ignore_index=True) if parts
-                              else pd.DataFrame(columns=["run", "rollout_trial", "step", *KEYS]))
+                              else pd.DataFrame(columns=["run", "rollout_trial", STEP, *KEYS]))
         return self._rollouts
 
     def select(self, mask) -> "Runs":
@@ -366,6 +366,8 @@ def _read_run(d: Path):
     rows = trials_per_row(trials)
     info["n_trials"] = len(trials) if rows is None else int(rows.sum())
     info["final_reward"] = record.final_reward()   # over the run's own final_fraction
+    info["final_fraction"] = record.final_fraction
+    info["control_dt"] = float(_select(cfg, "controller.control_dt", CONTROL_DT))   # s: a rollout's step
     info["n_rollouts"] = sum(r.object is None for r in record.rollouts)
     return info, trials, cfg
 

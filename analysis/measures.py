@@ -7,14 +7,21 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from cpg_lab.records import CONTACT_STATES, CONTROL_DT
+from cpg_lab.records import CONTACT, CONTACT_STATES, STEP, TIME, dof_column
 
 from .loading import SLOTS, SPLIT_KEYS, Runs
 
 
-def rollout_time(ro: pd.DataFrame) -> np.ndarray:
-    """A rollout's time column (s); from its steps at the default control step if it has none."""
-    return (ro["t"] if "t" in ro.columns else ro["step"] * CONTROL_DT).to_numpy()
+def rollout_time(ro: pd.DataFrame, control_dt: float) -> np.ndarray:
+    """A rollout's time column (s); from its steps at the run's control step (``control_dt``, the
+    loader's column of that name) if it has none."""
+    return (ro[TIME] if TIME in ro.columns else ro[STEP] * control_dt).to_numpy()
+
+
+def contact_fractions(contact) -> np.ndarray:
+    """The fraction of a rollout's steps in each of CONTACT_STATES (its CONTACT column, clipped to them)."""
+    c = np.asarray(contact, dtype=int).clip(0, len(CONTACT_STATES) - 1)
+    return np.bincount(c, minlength=len(CONTACT_STATES)) / max(len(c), 1)
 
 
 def finger_alternations(contact: np.ndarray) -> int:
@@ -56,15 +63,15 @@ def finger_use_data(runs: Runs) -> pd.DataFrame:
     object, and whether index and thumb take turns (the paper's reading of Figs 6, 7, 11, 14)."""
     rows = []
     for info, ro in _last_rollouts(runs):
-        if "contact" not in ro.columns:
+        if CONTACT not in ro.columns:
             continue
-        c = ro["contact"].to_numpy().astype(int).clip(0, 3)
-        t = rollout_time(ro).astype(float)
-        dt = float(np.median(np.diff(t))) if len(t) > 1 else CONTROL_DT
+        c = ro[CONTACT].to_numpy().astype(int).clip(0, len(CONTACT_STATES) - 1)
+        t = rollout_time(ro, info["control_dt"]).astype(float)
+        dt = float(np.median(np.diff(t))) if len(t) > 1 else float(info["control_dt"])
         duration = len(c) * dt
         alt = finger_alternations(c)
         rows.append({**_row_of(info, ro),
-                     **dict(zip(CONTACT_STATES, np.bincount(c, minlength=4) / len(c))),
+                     **dict(zip(CONTACT_STATES, contact_fractions(c))),
                      "alternations": alt, "duration_s": duration, "alternations_per_s": alt / duration})
     return pd.DataFrame(rows, columns=FINGER_USE_COLUMNS)
 
@@ -108,10 +115,10 @@ def joint_rhythm_data(runs: Runs, settled: float = SETTLED_FRACTION) -> pd.DataF
     rows = []
     for info, ro in _last_rollouts(runs):
         tail = ro.iloc[int(len(ro) * (1 - settled)):]
-        t = rollout_time(tail).astype(float)
+        t = rollout_time(tail, info["control_dt"]).astype(float)
         for s in SLOTS:
-            if f"out.{s}" in tail.columns:
-                centre, amplitude, freq = rhythm(tail[f"out.{s}"].to_numpy(), t)
+            if dof_column("out", s) in tail.columns:
+                centre, amplitude, freq = rhythm(tail[dof_column("out", s)].to_numpy(), t)
                 rows.append({**_row_of(info, ro), "slot": s, "label": slot_label(s, info.get("thumb_opposition")),
                              "centre": centre, "amplitude": amplitude, "frequency_hz": freq})
     return pd.DataFrame(rows, columns=JOINT_RHYTHM_COLUMNS)

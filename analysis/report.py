@@ -17,6 +17,8 @@ import pandas as pd
 from . import (across_objects, bounds, claims, claims_over_seeds, factorial, hinge_stability, learning_speed, measures,
                tables)
 from .animation import animate_rollout
+from .figures import across_objects as fao
+from .figures import factorial as ffx
 from .figures import gates as fg
 from .figures import learners as fl
 from .figures import rewards as fr
@@ -24,6 +26,8 @@ from .figures import rollouts as fro
 from .figures.common import save
 from .figures.final_reward import plot_final_reward_heatmap
 from .loading import Runs, cpg_key, split_groups, split_label
+from .markdown import table as markdown_table
+from .markdown import write_csv_and_markdown
 from .selection import detail_figures, details_level, slug
 from .paper_values import PAPER_FIGURES, paper_hand
 
@@ -113,8 +117,17 @@ def _final_reward(i: Inputs) -> Output:
     return [("final_reward_table", tables.write_tables(i.table, i.out_dir), i.table)]
 
 
-def _factorial(i: Inputs) -> Output:   # size × opposition
-    return list(factorial.draw_factorial(i.runs, i.out_dir, i.formats))
+def _factorial(i: Inputs) -> Output:   # size × opposition: nothing unless a hand's runs take two levels of each factor
+    hands = factorial.factorial_hands(i.runs)
+    if not hands:
+        return []
+    table = factorial.factorial_table(i.runs.runs[i.runs.runs["hand"].isin(hands)])
+    out = [("factorial_table", factorial.write_factorial(table, i.out_dir), table)]
+    for hand in hands:
+        name = slug("factorial", hand)
+        out.append((name, save(ffx.plot_interaction(table, hand), i.out_dir, name, i.formats),
+                    table[table["hand"] == hand]))
+    return out
 
 
 def _learning_speed(i: Inputs) -> Output:   # claim 4
@@ -122,12 +135,13 @@ def _learning_speed(i: Inputs) -> Output:   # claim 4
     return [] if i.speed is None else learning_speed.write_learning_speed(i.speed, i.out_dir, i.window)
 
 
-def _csv(out_dir: Path, name: str, data: pd.DataFrame, float_format: str = "%.4f") -> Output:
+def _csv(out_dir: Path, name: str, data: pd.DataFrame, float_format: str = "%.4f", table_name=None) -> Output:
+    """<name>.csv, unless ``data`` is empty; its entry in draw_all's result under ``table_name`` (default ``name``)."""
     if not len(data):
         return []
     csv = out_dir / f"{name}.csv"
     data.to_csv(csv, index=False, float_format=float_format)
-    return [(name, [csv], data)]
+    return [(table_name or name, [csv], data)]
 
 
 def _finger_use(i: Inputs) -> Output:
@@ -184,7 +198,7 @@ def _table5(i: Inputs) -> Output:   # Table 5 number for number
     t5 = bounds.table5_comparison(i.runs)
     if not (t5["source"] == "run").any():
         return []
-    return [("table5", tables.write_csv_and_markdown(t5, i.out_dir, "table5", bounds.table5_markdown(t5)), t5)]
+    return [("table5", write_csv_and_markdown(t5, i.out_dir, "table5", bounds.table5_markdown(t5)), t5)]
 
 
 def _pinned_parameters(i: Inputs) -> Output:   # the learned CPG parameters at a bound of their ranges
@@ -216,9 +230,23 @@ def _learners(i: Inputs) -> Output:   # several learners
 
 
 def _across_objects(i: Inputs) -> Output:
+    """across_objects.csv (a row per curriculum run), across_objects_summary.csv, and per hand
+    ``across_objects_<hand>`` (held-out bars) and ``across_objects_curves_<hand>`` (evaluations over trials)."""
     if not len(i.curriculum.runs):
         return []
-    return list(across_objects.draw_across_objects(i.everything, i.out_dir, i.formats, i.band))
+    table = across_objects.held_out_table(i.everything)
+    summary = across_objects.held_out_summary(table)
+    out = [*_csv(i.out_dir, "across_objects", table, table_name="across_objects_table"),
+           *_csv(i.out_dir, "across_objects_summary", summary)]
+    for hand in [h for h in i.everything.hands if (table["hand"] == h).any()]:
+        name = slug("across_objects", hand)
+        out.append((name, save(fao.plot_held_out(summary, hand, table), i.out_dir, name, i.formats),
+                    summary[summary["hand"] == hand]))
+        d = across_objects.eval_curve_data(i.everything, hand, i.band)
+        if len(d):
+            name = slug("across_objects_curves", hand)
+            out.append((name, save(fao.plot_eval_curves(d, hand, i.band), i.out_dir, name, i.formats), d))
+    return out
 
 
 def _out_vector(i: Inputs) -> Output:
@@ -253,8 +281,9 @@ def _paper_figures(i: Inputs) -> Output:
     if not (index["ours"] != "").any():
         return []
     md = i.out_dir / "paper_figures.md"
-    md.write_text("| paper | what it shows | ours |\n|---|---|---|\n" + "".join(
-        f"| Fig {r.figure} | {r.shows} | {r.ours or '—'} |\n" for r in index.itertuples()))
+    md.write_text("\n".join(markdown_table(["paper", "what it shows", "ours"],
+                                           ([f"Fig {r.figure}", r.shows, r.ours or "—"] for r in index.itertuples())))
+                  + "\n")
     return [("paper_figures", [md], index)]
 
 

@@ -26,8 +26,9 @@ import pandas as pd
 
 from cpg_lab.records import CONTACT, OBJECT_ANGLE, dof_column, force_column, tip_column
 
-from .factorial import t_quantile
+from .markdown import table as markdown_table
 from .measures import mean_upcrossings
+from .statistics import t_quantile
 
 INDEX_TOUCHING = (1, 3)   # contact states in which the index touches the object (records.CONTACT_STATES)
 ANY_TOUCHING = (1, 2, 3)
@@ -167,12 +168,12 @@ def paper_exponents() -> pd.DataFrame:
 
 
 def to_markdown(table: pd.DataFrame) -> str:
-    lines = ["| engine | hand | value | b [95%] | small | medium | large |", "|---|---|---|---|---|---|---|"]
+    rows = []
     for r in table.itertuples():
         meds = [getattr(r, f"median_{s}", np.nan) for s in ("small", "medium", "large")]
-        cells = " | ".join("" if not np.isfinite(m) else f"{m:.3g}" for m in meds)
-        lines.append(f"| {r.engine} | {r.hand} | {r.value} | {r.b:+.2f} [{r.low:+.2f}, {r.high:+.2f}] | {cells} |")
-    return "\n".join(lines)
+        rows.append([r.engine, r.hand, r.value, f"{r.b:+.2f} [{r.low:+.2f}, {r.high:+.2f}]",
+                     *("" if not np.isfinite(m) else f"{m:.3g}" for m in meds)])
+    return "\n".join(markdown_table(["engine", "hand", "value", "b [95%]", "small", "medium", "large"], rows))
 
 
 def main(argv=None) -> int:

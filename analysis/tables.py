@@ -17,6 +17,8 @@ import pandas as pd
 from . import paper_values
 from .selection import cpg_label, cpgs_of, hand_label, objects_of
 from .loading import SPLIT_KEYS, Runs, cpg_key, split_groups, split_label, varying_split_keys
+from .markdown import table as markdown_table
+from .markdown import write_csv_and_markdown
 
 COLUMNS = ["hand", "object", "size", "shape", "cpg", *SPLIT_KEYS, "mean", "std", "n", "n_unfinished",
            "seeds", "best", "paper", "paper_best"]
@@ -89,7 +91,7 @@ def to_markdown(table: pd.DataFrame) -> str:
 
 def _markdown_rows(h: pd.DataFrame) -> list[str]:
     cpgs = cpgs_of(h)
-    lines = ["| object | " + " | ".join(cpg_label(c) for c in cpgs) + " |", "|---|" + "---|" * len(cpgs)]
+    rows = []
     for obj, o in h.groupby("object", sort=False):
         row = o.iloc[0]
         cells = []
@@ -106,18 +108,8 @@ def _markdown_rows(h: pd.DataFrame) -> list[str]:
             if np.isfinite(e["paper"]):
                 v += f" · paper {e['paper']:.2f}" + ("*" if e["paper_best"] else "")
             cells.append(v)
-        lines.append(f"| {row['size']} {row['shape']} | " + " | ".join(cells) + " |")
-    return lines
-
-
-def write_csv_and_markdown(table: pd.DataFrame, out_dir, stem: str, markdown: str) -> list[Path]:
-    """<stem>.csv (4 decimals) and <stem>.md in out_dir."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    csv, md = out_dir / f"{stem}.csv", out_dir / f"{stem}.md"
-    table.to_csv(csv, index=False, float_format="%.4f")
-    md.write_text(markdown)
-    return [csv, md]
+        rows.append([f"{row['size']} {row['shape']}", *cells])
+    return markdown_table(["object", *(cpg_label(c) for c in cpgs)], rows)
 
 
 def write_tables(table: pd.DataFrame, out_dir) -> list[Path]:

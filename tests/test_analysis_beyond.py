@@ -26,6 +26,7 @@ import synthetic_runs as syn  # noqa: E402
 import analysis  # noqa: E402
 from analysis import across_objects as ao  # noqa: E402
 from analysis import tables  # noqa: E402
+from analysis.figures import across_objects as fao  # noqa: E402
 from analysis.figures import learners as fl  # noqa: E402
 from analysis.figures import rewards  # noqa: E402
 from analysis.figures.final_reward import plot_final_reward_heatmap  # noqa: E402
@@ -317,7 +318,7 @@ def test_held_out_table_values_and_per_object_match(cur_runs):
 def test_across_objects_figures_draw_their_data(cur_runs):
     t = ao.held_out_table(cur_runs)
     s = ao.held_out_summary(t)
-    fig = ao.plot_held_out(s, "icub", t)
+    fig = fao.plot_held_out(s, "icub", t)
     ax = fig.axes[0]
     bars = {b.get_label(): [p.get_height() for p in b.patches] for b in ax.containers
             if hasattr(b, "patches")}
@@ -337,7 +338,7 @@ def test_across_objects_figures_draw_their_data(cur_runs):
     assert e.loc[9, "n_seeds"] == 4                                       # the unfinished run too
     m = d[(d["held_out"] == "sphere_medium") & (d["series"] == ao.TRAINED_MEAN)].set_index("trial")
     assert m.loc[29, "mean"] == pytest.approx(np.mean([1.0, 3.0, 4.0]) + 0.1)
-    fig = ao.plot_eval_curves(d, "icub")
+    fig = fao.plot_eval_curves(d, "icub")
     axes = [a for a in fig.axes if a.get_visible() and a.axison]
     assert [a.get_title() for a in axes] == [f"held out: {h} · CPG-H" for h in HELD]
     held = [ln for ln in axes[0].get_lines() if ln.get_label() == "cube_medium (held out)"]

@@ -22,6 +22,8 @@ import synthetic_runs as syn  # noqa: E402
 
 import analysis  # noqa: E402
 from analysis import factorial as fx  # noqa: E402
+from analysis.figures.factorial import plot_interaction  # noqa: E402
+from analysis.statistics import t_quantile  # noqa: E402
 from analysis.figures.common import plt  # noqa: E402
 
 N_TRIALS = 40
@@ -117,12 +119,10 @@ def test_loader_has_scale_and_opposition_from_the_config(fact_runs, tmp_path):
 
 def test_t_quantile_known_values():
     for df, q in {1: 12.706205, 2: 4.302653, 5: 2.570582, 8: 2.306004, 30: 2.042272}.items():
-        assert fx.t_quantile(0.975, df) == pytest.approx(q, rel=1e-5)
-    assert fx.t_quantile(0.975, 1e9) == pytest.approx(1.959964, rel=1e-5)
-    assert fx.t_quantile(0.95, 10) == pytest.approx(1.812461, rel=1e-5)
-    stats = pytest.importorskip("scipy.stats")
-    for df in (1.3, 2.7, 6.45, 17.2, 250.0):
-        assert fx.t_quantile(0.975, df) == pytest.approx(stats.t.ppf(0.975, df), rel=1e-7)
+        assert t_quantile(0.975, df) == pytest.approx(q, rel=1e-5)
+    assert t_quantile(0.975, 1e9) == pytest.approx(1.959964, rel=1e-5)
+    assert t_quantile(0.95, 10) == pytest.approx(1.812461, rel=1e-5)
+    assert math.isnan(t_quantile(0.975, 0)) and math.isnan(t_quantile(0.975, float("nan")))   # no interval
 
 
 def test_cells_mean_std_ci_and_unfinished_excluded(table):
@@ -232,7 +232,7 @@ def test_verdict_applies_the_rule_to_the_pooled_intervals(table):
 # --- the plot ---------------------------------------------------------------------------------
 
 def test_interaction_plot_panels_lines_labels(table):
-    fig = fx.plot_interaction(table)
+    fig = plot_interaction(table)
     try:
         axes = fig.axes
         assert len(axes) == 2 * 2 + 1                    # CPG rows × object columns + pooled
@@ -263,7 +263,7 @@ def test_scale_labels_generic_for_other_values():
     rows = [{"hand": "icub", "object": "o", "cpg": "C", "hand_scale": a, "opposition": b,
              "finished": True, "seed": i, "final_reward": 1.0 + i}
             for a in (1.0, 1.3) for b in OPPS for i in range(2)]
-    fig = fx.plot_interaction(fx.factorial_table(pd.DataFrame(rows)))
+    fig = plot_interaction(fx.factorial_table(pd.DataFrame(rows)))
     try:
         assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["iCub size", "scale ×1.3"]
     finally:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pandas as pd
 
+from cpg_lab.records import REWARD, TRIAL
+
 from ..loading import Runs, rows_for_window
 from .common import GATE_COLOURS, hand_label, moving_average, plt
 
@@ -22,17 +24,17 @@ def gate_data(runs: Runs, hand, obj, window: int = 50) -> pd.DataFrame:
             continue
         info = runs.run_info(run)
         rows = rows_for_window(g, window)
-        rs = moving_average(g["reward"].to_numpy(), rows)
+        rs = moving_average(g[REWARD].to_numpy(), rows)
         for gate, c in zip(GATES, gcols):
             if c not in g.columns or g[c].isna().all():
                 continue
             parts.append(pd.DataFrame({
                 "run": run, "seed": info["seed"], "cpg": info["cpg"], "finished": info["finished"],
-                "trial": g["trial"].to_numpy(), "gate": gate,
+                TRIAL: g[TRIAL].to_numpy(), "gate": gate,
                 "value": moving_average(g[c].to_numpy(), rows), "reward_smooth": rs,
                 "size": info["size"], "shape": info["shape"]}))
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(
-        columns=["run", "seed", "cpg", "finished", "trial", "gate", "value", "reward_smooth",
+        columns=["run", "seed", "cpg", "finished", TRIAL, "gate", "value", "reward_smooth",
                  "size", "shape"])
 
 
@@ -48,7 +50,7 @@ def plot_gates(data: pd.DataFrame, hand, window: int = 50):
         for gate in GATES:
             e = d[d["gate"] == gate]
             if len(e):
-                ax.plot(e["trial"], e["value"], color=GATE_COLOURS[gate], lw=1.2, label=f"gate {gate}")
+                ax.plot(e[TRIAL], e["value"], color=GATE_COLOURS[gate], lw=1.2, label=f"gate {gate}")
         ax.set_title(f"seed {seed}" + ("" if d["finished"].iloc[0] else " (unfinished)"), fontsize=9)
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
@@ -56,7 +58,7 @@ def plot_gates(data: pd.DataFrame, hand, window: int = 50):
             ax.set_ylabel("gate activation")
             ax.legend(fontsize=7)
         e = d[d["gate"] == d["gate"].iloc[0]]
-        axes[1][j].plot(e["trial"], e["reward_smooth"], color="k", lw=1)
+        axes[1][j].plot(e[TRIAL], e["reward_smooth"], color="k", lw=1)
         axes[1][j].set_xlabel("trial")
         axes[1][j].grid(alpha=0.3)
         if j == 0:

@@ -17,7 +17,7 @@ counts; and ``learners.csv``, the final rewards at those trial counts.
   hand scale / opposition level where those vary; the label spells out every part.
 - **learners.csv**: ``tables.final_reward_table`` (one row per hand × object × CPG × learner × scale ×
   opposition; mean, std, n over finished seeds) on each run's final reward recomputed over the
-  group's first ``trials`` trials (``loading.final_reward``: the mean of their last 5%); with equal
+  group's first ``trials`` trials (``loading.final_reward``: the mean of their last final_fraction); with equal
   run lengths it is the ordinary final reward.
 """
 
@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
+from cpg_lab.records import REWARD, TRIAL
 
 from .. import tables
 from ..loading import (SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, split_groups, split_label,
@@ -83,15 +85,15 @@ def learner_curve_data(runs: Runs, hand, window: int = 50, band: str = "std") ->
     before or after smoothing is the same), band lo/hi (± std or min–max), ``n_seeds``, ``trials``."""
     if band not in ("std", "minmax"):
         raise ValueError("band must be 'std' or 'minmax'")
-    cols = ["hand", "object", "size", "shape", "cpg", *SPLIT_KEYS, "trials", "trial", "mean", "lo",
+    cols = ["hand", "object", "size", "shape", "cpg", *SPLIT_KEYS, "trials", TRIAL, "mean", "lo",
             "hi", "n_seeds"]
     eq = equal_trials(runs, hand)
     s = smoothed_rewards(runs, window, hand)
     s = s.merge(eq[["run", "trials"]], on="run", how="inner")
-    s = s[s["trial"] < s["trials"]]
+    s = s[s[TRIAL] < s["trials"]]
     if s.empty:
         return pd.DataFrame(columns=cols)
-    keys = ["object", "size", "shape", "cpg", *SPLIT_KEYS, "trials", "trial"]
+    keys = ["object", "size", "shape", "cpg", *SPLIT_KEYS, "trials", TRIAL]
     a = band_over_seeds(s, keys, "reward_smooth", band)
     a["hand"] = hand
     return a[cols]
@@ -106,10 +108,11 @@ def learner_table(runs: Runs, hands=None) -> pd.DataFrame:
     if r.empty:
         return pd.DataFrame(columns=CSV_COLUMNS)
     eq = equal_trials(runs).set_index("run")["trials"]
+    fraction = runs.runs.set_index("run")["final_fraction"]   # each run's own
     cut = {}
     for run, g in runs.trials[runs.trials["run"].isin(eq.index)].groupby("run", observed=True):
-        g = g[g["trial"] < int(eq[run])]
-        cut[run] = final_reward(g["reward"].to_numpy(dtype=float), trials_in_row=trials_per_row(g))
+        g = g[g[TRIAL] < int(eq[run])]
+        cut[run] = final_reward(g[REWARD].to_numpy(dtype=float), float(fraction[run]), trials_per_row(g))
     r = r.assign(final_reward=[cut.get(run, fr) for run, fr in zip(r["run"], r["final_reward"])])
     t = tables.final_reward_table(replace(runs, runs=r, _rollouts=None, _rollout_cache={}))
     tr = equal_trials(runs).groupby(GROUP, dropna=False)["trials"].first()
@@ -168,8 +171,8 @@ def plot_learner_curves(data: pd.DataFrame, hand, window: int = 50, band: str = 
                 e = _levels_of(d, lv)
                 if e.empty:
                     continue
-                ax.fill_between(e["trial"], e["lo"], e["hi"], color=colour, alpha=0.15, linewidth=0)
-                ax.plot(e["trial"], e["mean"], color=colour, ls=style, lw=1.3, label=label)
+                ax.fill_between(e[TRIAL], e["lo"], e["hi"], color=colour, alpha=0.15, linewidth=0)
+                ax.plot(e[TRIAL], e["mean"], color=colour, ls=style, lw=1.3, label=label)
             finish_grid_panel(ax, d.empty, bottom=r == len(sizes) - 1, left=c == 0)
     n_labels = grid_legend(fig, axes, max_columns=4, bbox_to_anchor=(0.995, 0.96), fontsize=8)
     band_txt = "± std" if band == "std" else "min–max"

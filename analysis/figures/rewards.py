@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import pandas as pd
 
+from cpg_lab.records import REWARD, TRIAL
+
 from ..loading import SPLIT_KEYS, Runs, rows_for_window, split_groups, split_label, varying_split_keys
 from .common import (band_over_seeds, cpg_colour, cpg_label, cpgs_of, finish_grid_panel, grid_legend, hand_label,
                      moving_average, object_grid, plt)
@@ -19,10 +21,10 @@ def smoothed_rewards(runs: Runs, window: int = 50, hand=None) -> pd.DataFrame:
     parts = []
     for run, g in t.groupby("run", observed=True, sort=False):
         parts.append(pd.DataFrame({
-            "run": run, "trial": g["trial"].to_numpy(),
-            "reward_smooth": moving_average(g["reward"].to_numpy(), rows_for_window(g, window))}))
+            "run": run, TRIAL: g[TRIAL].to_numpy(),
+            "reward_smooth": moving_average(g[REWARD].to_numpy(), rows_for_window(g, window))}))
     if not parts:
-        return pd.DataFrame(columns=["run", "trial", "reward_smooth"])
+        return pd.DataFrame(columns=["run", TRIAL, "reward_smooth"])
     out = pd.concat(parts, ignore_index=True)
     keys = runs.runs[["run", "hand", "object", "shape", "size", "cpg", *SPLIT_KEYS, "seed", "finished",
                       "curriculum"]]
@@ -39,10 +41,10 @@ def reward_curve_data(runs: Runs, hand, window: int = 50, band: str = "std") -> 
         raise ValueError("band must be 'std' or 'minmax'")
     s = smoothed_rewards(runs, window, hand)
     s = s[~s["curriculum"].astype(bool)]
-    cols = ["hand", "object", "size", "shape", "cpg", *SPLIT_KEYS, "trial", "mean", "lo", "hi", "n_seeds"]
+    cols = ["hand", "object", "size", "shape", "cpg", *SPLIT_KEYS, TRIAL, "mean", "lo", "hi", "n_seeds"]
     if s.empty:
         return pd.DataFrame(columns=cols)
-    a = band_over_seeds(s, ["object", "size", "shape", "cpg", *SPLIT_KEYS, "trial"], "reward_smooth", band)
+    a = band_over_seeds(s, ["object", "size", "shape", "cpg", *SPLIT_KEYS, TRIAL], "reward_smooth", band)
     a["hand"] = hand
     return a[cols]
 
@@ -70,8 +72,8 @@ def plot_reward_curves(data: pd.DataFrame, hand, window: int = 50, band: str = "
                         continue
                     col = cpg_colour(cpg)
                     label = cpg_label(cpg) + (f" · {split_label(lv, keys)}" if keys else "")
-                    ax.fill_between(e["trial"], e["lo"], e["hi"], color=col, alpha=0.2, linewidth=0)
-                    ax.plot(e["trial"], e["mean"], color=col, label=label, lw=1.2,
+                    ax.fill_between(e[TRIAL], e["lo"], e["hi"], color=col, alpha=0.2, linewidth=0)
+                    ax.plot(e[TRIAL], e["mean"], color=col, label=label, lw=1.2,
                             ls=styles[k % len(styles)])
             finish_grid_panel(ax, d.empty, bottom=r == len(sizes) - 1, left=c == 0)
     grid_legend(fig, axes)

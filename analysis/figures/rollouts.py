@@ -13,10 +13,10 @@ import math
 import numpy as np
 import pandas as pd
 
-from cpg_lab.records import CONTACT_STATES, CONTROL_DT, FINGERS
+from cpg_lab.records import CONTACT, CONTACT_STATES, CONTROL_DT, FINGERS, STEP, TIME, dof_column, tip_column
 
 from .. import paper_values
-from ..measures import one_swing, rollout_time, slot_label  # noqa: F401 - one_swing: the figure's name too
+from ..measures import contact_fractions, one_swing, rollout_time, slot_label  # noqa: F401 - one_swing: the figure's name too
 from ..loading import SLOTS, Runs
 from ..selection import out_vector_cell
 from .common import (FINGER_COLOURS, cpg_label, cpgs_of, hand_label, objects_of, pick_runs, plt)
@@ -40,16 +40,15 @@ def contact_data(runs: Runs, hand, obj, pick="median", trial=None) -> pd.DataFra
     """Per chosen run (one per CPG) × step: contact state 0 none, 1 index, 2 thumb, 3 both."""
     parts = []
     for info, ro in _chosen_rollouts(runs, hand, obj, pick, trial):
-        if "contact" not in ro.columns:
+        if CONTACT not in ro.columns:
             continue
-        t = rollout_time(ro)
         parts.append(pd.DataFrame({
             "run": info["run"], "cpg": info["cpg"], "seed": info["seed"],
-            "rollout_trial": ro["rollout_trial"].to_numpy(), "step": ro["step"].to_numpy(),
-            "t": t, "contact": ro["contact"].to_numpy().astype(int),
+            "rollout_trial": ro["rollout_trial"].to_numpy(), STEP: ro[STEP].to_numpy(),
+            TIME: rollout_time(ro, info["control_dt"]), CONTACT: ro[CONTACT].to_numpy().astype(int),
             "size": info["size"], "shape": info["shape"]}))
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(
-        columns=["run", "cpg", "seed", "rollout_trial", "step", "t", "contact", "size", "shape"])
+        columns=["run", "cpg", "seed", "rollout_trial", STEP, TIME, CONTACT, "size", "shape"])
 
 
 def plot_contacts(data: pd.DataFrame, hand):
@@ -58,12 +57,11 @@ def plot_contacts(data: pd.DataFrame, hand):
                              squeeze=False)
     for ax, cpg in zip(axes[:, 0], cpgs):
         d = data[data["cpg"] == cpg]
-        ax.step(d["t"], d["contact"], where="post", color="k", lw=1)
-        ax.fill_between(d["t"], 0, d["contact"], step="post", alpha=0.15)
-        ax.set_yticks(range(4), CONTACT_STATES)
+        ax.step(d[TIME], d[CONTACT], where="post", color="k", lw=1)
+        ax.fill_between(d[TIME], 0, d[CONTACT], step="post", alpha=0.15)
+        ax.set_yticks(range(len(CONTACT_STATES)), CONTACT_STATES)
         ax.set_ylim(-0.3, 3.3)
-        frac = np.bincount(d["contact"].clip(0, 3), minlength=4) / max(len(d), 1)
-        info = ", ".join(f"{s} {f:.0%}" for s, f in zip(CONTACT_STATES, frac))
+        info = ", ".join(f"{s} {f:.0%}" for s, f in zip(CONTACT_STATES, contact_fractions(d[CONTACT])))
         ax.set_title(f"{cpg_label(cpg)} (seed {d['seed'].iloc[0]}, trial {d['rollout_trial'].iloc[0]}): "
                      f"{info}", fontsize=8, loc="left")
         ax.set_ylabel("contact")
@@ -81,17 +79,17 @@ def fingertip_data(runs: Runs, hand, obj, pick="median", trial=None) -> pd.DataF
     parts = []
     for info, ro in _chosen_rollouts(runs, hand, obj, pick, trial):
         for f in FINGERS:
-            cols = [f"tip.{f}.{a}" for a in "xyz"]
+            cols = [tip_column(f, a) for a in "xyz"]
             if not all(c in ro.columns for c in cols):
                 continue
             parts.append(pd.DataFrame({
                 "run": info["run"], "cpg": info["cpg"], "seed": info["seed"], "finger": f,
-                "step": ro["step"].to_numpy(), "x": ro[cols[0]].to_numpy(),
+                STEP: ro[STEP].to_numpy(), "x": ro[cols[0]].to_numpy(),
                 "y": ro[cols[1]].to_numpy(), "z": ro[cols[2]].to_numpy(),
                 "shape": info["shape"], "size": info["size"], "size_m": info["size_m"],
                 "height_m": info.get("height_m", np.nan)}))
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(
-        columns=["run", "cpg", "seed", "finger", "step", "x", "y", "z", "shape", "size", "size_m",
+        columns=["run", "cpg", "seed", "finger", STEP, "x", "y", "z", "shape", "size", "size_m",
                  "height_m"])
 
 
@@ -176,20 +174,20 @@ def joint_data(runs: Runs, hand, obj, pick="median", trial=None, slots=SLOTS) ->
     """Per chosen run × slot × step: desired and real joint angle (degrees)."""
     parts = []
     for info, ro in _chosen_rollouts(runs, hand, obj, pick, trial):
-        t = rollout_time(ro)
+        t = rollout_time(ro, info["control_dt"])
         for s in slots:
-            if f"q.{s}" not in ro.columns:
+            if dof_column("q", s) not in ro.columns:
                 continue
-            qd = ro[f"q_des.{s}"] if f"q_des.{s}" in ro.columns else np.nan
+            qd = ro[dof_column("q_des", s)] if dof_column("q_des", s) in ro.columns else np.nan
             parts.append(pd.DataFrame({
                 "run": info["run"], "cpg": info["cpg"], "seed": info["seed"], "slot": s,
                 "label": slot_label(s, info.get("thumb_opposition")),
-                "step": ro["step"].to_numpy(), "t": t,
+                STEP: ro[STEP].to_numpy(), TIME: t,
                 "q_des": np.degrees(np.asarray(qd, dtype=float)),
-                "q": np.degrees(ro[f"q.{s}"].to_numpy(dtype=float)),
+                "q": np.degrees(ro[dof_column("q", s)].to_numpy(dtype=float)),
                 "size": info["size"], "shape": info["shape"]}))
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(
-        columns=["run", "cpg", "seed", "slot", "label", "step", "t", "q_des", "q", "size", "shape"])
+        columns=["run", "cpg", "seed", "slot", "label", STEP, TIME, "q_des", "q", "size", "shape"])
 
 
 def plot_joints(data: pd.DataFrame, hand):
@@ -202,8 +200,8 @@ def plot_joints(data: pd.DataFrame, hand):
         for i, s in enumerate(slots):
             ax = axes[i][j]
             d = data[(data["cpg"] == cpg) & (data["slot"] == s)]
-            ax.plot(d["t"], d["q_des"], "--", color="0.35", lw=1, label="desired")
-            ax.plot(d["t"], d["q"], color="tab:blue", lw=1, label="real")
+            ax.plot(d[TIME], d["q_des"], "--", color="0.35", lw=1, label="desired")
+            ax.plot(d[TIME], d["q"], color="tab:blue", lw=1, label="real")
             if i == 0:
                 ax.set_title(f"{cpg_label(cpg)} (seed {d['seed'].iloc[0] if len(d) else '?'})", fontsize=9)
             if j == 0:
@@ -230,7 +228,7 @@ def out_vector_data(runs: Runs, hand=None, cpg=None, slot="FE_I", skip=100,
     format: source ('paper'/'run'), object, size, sample, phase ('approach' = falling to the minimum,
     'away' = rising after it), value, run.
     """
-    rows = []
+    rows, control_dt = [], CONTROL_DT   # the runs' own control step where a run is drawn
     t5 = paper_values.table5()
     for col in [c for c in t5.columns if c not in ("sample", "phase")]:
         shape, size = col.split("_", 1)
@@ -247,15 +245,16 @@ def out_vector_data(runs: Runs, hand=None, cpg=None, slot="FE_I", skip=100,
                 continue
             info = chosen.iloc[0]
             ro = runs.rollout(info["run"])
-            if ro is None or f"out.{slot}" not in ro.columns:
+            if ro is None or dof_column("out", slot) not in ro.columns:
                 continue
-            seg, _, imin = one_swing(ro[f"out.{slot}"].to_numpy(), skip)
+            control_dt = info["control_dt"]
+            seg, _, imin = one_swing(ro[dof_column("out", slot)].to_numpy(), skip)
             for k, v in enumerate(seg):
                 rows.append({"source": "run", "object": obj, "size": size, "shape": shape,
                              "sample": k, "phase": "approach" if k <= imin else "away",
                              "value": float(v), "run": info["run"]})
     d = pd.DataFrame(rows)
-    d.attrs.update({"hand": hand, "cpg": cpg, "slot": slot})
+    d.attrs.update({"hand": hand, "cpg": cpg, "slot": slot, "control_dt": control_dt})
     return d
 
 
@@ -277,14 +276,14 @@ def plot_out_vector(data: pd.DataFrame):
         for obj, g in d.groupby("object", sort=False):
             g = g.sort_values("sample")
             ax.plot(g["sample"], g["value"], "o-", ms=3, lw=1, label=obj.replace("_", " "))
-        ax.set_xlabel(f"sample ({CONTROL_DT:g} s steps)")
+        ax.set_xlabel(f"sample ({data.attrs.get('control_dt', CONTROL_DT):g} s steps)")
         ax.grid(alpha=0.3)
         if len(d):
             ax.legend(fontsize=7)
     a = data.attrs
     axes[0].set_ylabel("out (normalised)")
     axes[0].set_title("paper, Table 5 (DLR/HIT II, index PIP, CPG out)", fontsize=9)
-    axes[1].set_title(f"this run: out.{a.get('slot', 'FE_I')} — {hand_label(a.get('hand'))}, "
+    axes[1].set_title(f"this run: {dof_column('out', a.get('slot', 'FE_I'))} — {hand_label(a.get('hand'))}, "
                       f"{cpg_label(a.get('cpg'))}, one swing", fontsize=9)
     fig.tight_layout()
     return fig
