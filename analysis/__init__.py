@@ -10,7 +10,8 @@ Command line: ``python -m analysis PATH... [--out DIR]``. See docs/analysis.md.
 """
 
 from .figures import gates, rewards, rollouts
-from .loading import (KEYS, SLOTS, NoRunsError, Runs, final_reward, find_run_dirs, load_runs)
+from .keys import KEYS
+from .loading import SLOTS, NoRunsError, Runs, final_reward, find_run_dirs, load_runs
 from .report import draw_all
 from .tables import final_reward_table, to_markdown
 

@@ -25,14 +25,14 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from cpg_lab.records import REWARD_EVAL, TRIAL, reward_eval_column
 
-from .loading import SPLIT_KEYS, Runs, cpg_sort_key
+from .keys import SPLIT_KEYS, cpg_sort_key
+from .loading import Runs
 from .selection import band_over_seeds, hand_order
 
 MATCH_SECTIONS = ("hand", "cpg", "learner", "controller", "task")

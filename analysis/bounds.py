@@ -30,8 +30,8 @@ from cpg_lab.cpg.network import CPGNetwork
 
 from . import paper_values
 from .across_objects import is_curriculum
-from .loading import (FINAL_FRACTION, SPLIT_KEYS, SLOTS, Runs, cpg_sort_key, final_reward, split_groups, split_label,
-                      trials_per_row, varying_split_keys)
+from .keys import SPLIT_KEYS, cpg_sort_key, split_groups, split_label, varying_split_keys
+from .loading import FINAL_FRACTION, SLOTS, Runs, final_reward, trials_per_row
 from .markdown import table as markdown_table
 from .measures import one_swing
 from .selection import cpg_label, hand_label, hand_order, objects_of, out_vector_cell

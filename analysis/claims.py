@@ -24,8 +24,7 @@ import pandas as pd
 from . import paper_values
 from .learning_speed import EARLY_FRACTION
 from .selection import cpg_label, hand_label
-from .loading import (SIZES, SPLIT_KEYS, cpg_key, cpg_sort_key, rows_at, split_groups, split_label,
-                      varying_split_keys)
+from .keys import SIZES, SPLIT_KEYS, cpg_key, cpg_sort_key, rows_at, split_groups, split_label, varying_split_keys
 from .markdown import table as markdown_table
 from .markdown import write_csv_and_markdown
 

@@ -39,10 +39,10 @@ import numpy as np
 import pandas as pd
 
 from . import claims, learning_speed, paper_values
-from .loading import CPG_ORDER, SIZES, SPLIT_KEYS, Runs, cpg_key, rows_at, split_groups, split_label, varying_split_keys
+from .keys import CPG_ORDER, SIZES, SPLIT_KEYS, cpg_key, rows_at, split_groups
+from .loading import Runs
 from .selection import cpg_label, hand_label, objects_of
-from .markdown import table as markdown_table
-from .markdown import write_csv_and_markdown
+from .statistics import paired_draws, percentile_interval
 
 REPLICATES = 2000
 BOOTSTRAP_SEED = 0
@@ -112,12 +112,10 @@ def first_minus_best_cpgs(k: int):
 
 
 # ---------------------------------------------------------------------- the bootstrap
-@functools.lru_cache(maxsize=None)
 def seed_draws(seeds: tuple) -> np.ndarray:
     """(REPLICATES, n) positions into ``seeds`` drawn with replacement: the same for every unit with
     these seeds, fixed by BOOTSTRAP_SEED."""
-    rng = np.random.default_rng([BOOTSTRAP_SEED, *(int(s) for s in seeds)])
-    return rng.integers(0, len(seeds), size=(REPLICATES, len(seeds)))
+    return paired_draws(seeds, REPLICATES, BOOTSTRAP_SEED)
 
 
 def common_seeds(values) -> tuple:
@@ -147,8 +145,7 @@ def evaluate(unit: Unit) -> tuple[dict, np.ndarray | None]:
     estimate = float(unit.estimate(v.mean(axis=1)[None, :])[0])
     per_seed = unit.estimate(v.T)
     boot = unit.estimate(v[:, seed_draws(seeds)].mean(axis=2).T)
-    tail = (1 - CONFIDENCE) / 2
-    lo, hi = (float(q) for q in np.quantile(boot, [tail, 1 - tail]))
+    lo, hi = percentile_interval(boot, CONFIDENCE)
     return {**row, "estimate": estimate, "ci_lo": lo, "ci_hi": hi, "seeds_agree": int((per_seed > 0).sum()),
             "verdict": unit_verdict(lo, hi),
             "detail": head + "per seed " + ", ".join(f"{s}: {claims.short_number(e)}" for s, e in zip(seeds, per_seed))}, boot
@@ -439,81 +436,3 @@ def claims_over_seeds(runs: Runs, speed: learning_speed.SpeedTables | None, fing
             boots.append(done[i][1])
     units = pd.DataFrame(rows, columns=UNIT_COLUMNS).astype({"seeds_agree": "Int64"})
     return SeedClaims(units, check_rows(units, boots))
-
-
-# ---------------------------------------------------------------------- Markdown
-def _interval(e, lo, hi) -> str:
-    if not np.isfinite(e):
-        return "—"
-    n = claims.short_number
-    return n(e) + (f" [{n(lo)}, {n(hi)}]" if np.isfinite(lo) else "")
-
-
-def _count(r) -> str:
-    return "—" if pd.isna(r.count) else f"{r.count} [{r.count_lo}, {r.count_hi}] of {r.units - r.too_few}"
-
-
-def side_by_side(checks: pd.DataFrame, keys: list[str]) -> list[str]:
-    """Markdown lines: one row per check, one column per level of ``keys`` (e.g. PyBullet | MuJoCo),
-    each cell the check's verdict and its count [interval] of units; a check a level lacks is '—'."""
-    groups = split_groups(checks, keys)
-    labels = [split_label(lv, keys) for lv, _ in groups]
-    order = list(dict.fromkeys(zip(checks["claim"], checks["check"])))
-    rows = []
-    for claim, check in order:
-        cells = []
-        for _lv, g in groups:
-            r = next(g[(g["claim"] == claim) & (g["check"] == check)].itertuples(), None)
-            cells.append("—" if r is None else f"**{r.verdict}** {_count(r)}")
-        rows.append([claim, check, *cells])
-    return markdown_table(["#", "check", *labels], rows) + [""]
-
-
-def to_markdown(c: SeedClaims, left_out: str = "") -> str:
-    """The claims table per ablation level (first side by side where there are levels), then each
-    check's units; ``left_out``: a closing line on the runs not counted (hinge_stability.left_out_note)."""
-    lines = []
-    keys = varying_split_keys(c.checks)
-    if keys:
-        lines += [f"### The checks at each level of {', '.join(keys)}", "", *side_by_side(c.checks, keys)]
-    for levels, checks in (split_groups(c.checks, keys) if keys else [({}, c.checks)]):
-        if keys:
-            lines += [f"### {split_label(levels, keys)}", ""]
-        lines += markdown_table(
-            ["#", "check", "verdict", f"units with estimate > 0 [{CONFIDENCE:.0%}]", "bar",
-             "units held / not held / undecided / too few seeds"],
-            ([r.claim, r.check, f"**{r.verdict}**", _count(r), "—" if pd.isna(r.bar) else f"{r.bar} ({r.bar_from})",
-              f"{r.held} / {r.not_held} / {r.undecided} / {r.too_few}"] for r in checks.itertuples()))
-        lines.append("")
-        units = rows_at(c.units, levels)
-        for r in checks.itertuples():
-            u = units[(units["check"] == r.check) & (units["claim"] == r.claim)]
-            lines += [f"#### {r.claim}. {r.check}", "", f"Estimate: {r.comparison} (> 0: as the paper claims).", ""]
-            lines += markdown_table(
-                ["unit", "estimate [interval]", "seeds agreeing", "verdict", "paper", "detail"],
-                ([x.unit, _interval(x.estimate, x.ci_lo, x.ci_hi),
-                  "—" if pd.isna(x.seeds_agree) else f"{x.seeds_agree} of {x.n_seeds}", x.verdict,
-                  "—" if not np.isfinite(x.paper) else claims.short_number(x.paper), x.detail] for x in u.itertuples()))
-            lines.append("")
-    lines.append(f"Intervals: {CONFIDENCE:.0%} percentile bootstrap over seeds ({REPLICATES} replicates, paired by "
-                 "seed). "
-                 "Verdict of a unit: held where its interval lies above 0, not held below, undecided where it "
-                 "reaches 0; of a check: its count's interval against the bar (the paper's own count on the same "
-                 "units, or every unit where the paper's tables cannot answer). docs/analysis.md, "
-                 "\"Claims over seeds\".")
-    if left_out:
-        lines += ["", left_out]
-    return "\n".join(lines) + "\n"
-
-
-def draw_claims_over_seeds(runs: Runs, speed, fingers, out_dir, window: int = 50, left_out: str = "",
-                           grid: pd.DataFrame | None = None) -> list:
-    """[(name, files, data)]: claims_over_seeds.{csv,md} (the checks) and claim_comparisons.csv (the
-    units); nothing without a unit."""
-    c = claims_over_seeds(runs, speed, fingers, window, grid)
-    if c.units.empty:
-        return []
-    files = write_csv_and_markdown(c.checks, out_dir, "claims_over_seeds", to_markdown(c, left_out))
-    units_csv = files[0].parent / "claim_comparisons.csv"
-    c.units.to_csv(units_csv, index=False, float_format="%.4f")
-    return [("claims_over_seeds", files, c.checks), ("claim_comparisons", [units_csv], c.units)]

@@ -32,7 +32,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .loading import Runs, cpg_sort_key
+from .keys import cpg_sort_key
+from .loading import Runs
 from .markdown import table as markdown_table
 from .markdown import write_csv_and_markdown
 from .selection import cpg_label, hand_label, hand_order

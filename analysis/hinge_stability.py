@@ -21,7 +21,8 @@ from cpg_lab.config.errors import ConfigError
 from cpg_lab.sim.objects import damped_speed, damping_step, object_mass_and_inertia, physics_step, validate_hinge
 
 from .across_objects import is_curriculum
-from .loading import SPLIT_KEYS, Runs
+from .keys import SPLIT_KEYS
+from .loading import Runs
 
 EXPLICIT_DAMPER = "pybullet"   # the engine whose hinge damping is an explicit torque
 KEYS = ["run", "hand", "object", "cpg", "seed", *SPLIT_KEYS]

@@ -32,8 +32,8 @@ import pandas as pd
 from cpg_lab.records import REWARD, TRIAL
 
 from .selection import cpg_label, hand_label, moving_average, objects_of
-from .loading import (SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, rows_at,
-                      rows_for_window, split_groups, split_label, trials_per_row, varying_split_keys)
+from .keys import SPLIT_KEYS, cpg_key, cpg_sort_key, rows_at, split_groups, split_label, varying_split_keys
+from .loading import Runs, final_reward, rows_for_window, trials_per_row
 from .markdown import table as markdown_table
 from .markdown import write_csv_and_markdown
 

@@ -9,7 +9,8 @@ import pandas as pd
 
 from cpg_lab.records import CONTACT, CONTACT_STATES, STEP, TIME, dof_column
 
-from .loading import SLOTS, SPLIT_KEYS, Runs
+from .keys import SPLIT_KEYS
+from .loading import SLOTS, Runs
 
 
 def rollout_time(ro: pd.DataFrame, control_dt: float) -> np.ndarray:

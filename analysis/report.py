@@ -14,8 +14,8 @@ from typing import Any, Callable
 
 import pandas as pd
 
-from . import (across_objects, bounds, claims, claims_over_seeds, factorial, hinge_stability, learning_speed, measures,
-               tables)
+from . import (across_objects, bounds, claims, claims_over_seeds, claims_over_seeds_markdown, factorial, hinge_stability,
+               learning_speed, measures, tables)
 from .animation import animate_rollout
 from .figures import across_objects as fao
 from .figures import factorial as ffx
@@ -25,7 +25,8 @@ from .figures import rewards as fr
 from .figures import rollouts as fro
 from .figures.common import save
 from .figures.final_reward import plot_final_reward_heatmap
-from .loading import Runs, cpg_key, split_groups, split_label
+from .keys import cpg_key, split_groups, split_label
+from .loading import Runs
 from .markdown import table as markdown_table
 from .markdown import write_csv_and_markdown
 from .selection import detail_figures, details_level, slug
@@ -189,9 +190,14 @@ def _claims(i: Inputs) -> Output:   # the paper's claims 1–4 (docs/reproductio
 
 
 def _claims_over_seeds(i: Inputs) -> Output:   # the same claims, every comparison with its interval over seeds
+    """claims_over_seeds.{csv,md} (the checks) and claim_comparisons.csv (the units); nothing without a unit."""
     c = i.claim_inputs
-    return claims_over_seeds.draw_claims_over_seeds(c.runs, c.speed, c.fingers, i.out_dir, i.window,
-                                                    hinge_stability.left_out_note(i.stability), grid=i.runs.runs)
+    seed_claims = claims_over_seeds.claims_over_seeds(c.runs, c.speed, c.fingers, i.window, i.runs.runs)
+    if seed_claims.units.empty:
+        return []
+    md = claims_over_seeds_markdown.to_markdown(seed_claims, hinge_stability.left_out_note(i.stability))
+    return [("claims_over_seeds", write_csv_and_markdown(seed_claims.checks, i.out_dir, "claims_over_seeds", md),
+             seed_claims.checks), *_csv(i.out_dir, "claim_comparisons", seed_claims.units)]
 
 
 def _table5(i: Inputs) -> Output:   # Table 5 number for number

@@ -8,15 +8,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .loading import CPG_ORDER, SHAPES, SIZES, Runs, cpg_key, cpg_sort_key
+from .keys import CPG_ORDER, SHAPES, SIZES, cpg_key, cpg_sort_key, hand_order  # noqa: F401 - hand_order for figures
+from .loading import Runs
 from .paper_values import PAPER_FIGURES, paper_hand
-
-FIRST_HAND = "icub"   # the paper's first hand: tables and figures list it first
-
-
-def hand_order(hand) -> tuple:
-    """Sort key of a hand: the iCub first, then the others by name."""
-    return (str(hand).lower() != FIRST_HAND, str(hand))
 
 
 HAND_LABELS = {"icub": "iCub", "dlr": "DLR/HIT II"}

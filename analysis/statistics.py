@@ -1,8 +1,10 @@
-"""The interval statistics the analysis's tables share: Student's t quantile and a linear contrast of
-independent group means with its Welch interval (docs/analysis.md, "Size × opposition factorial")."""
+"""The interval statistics the analysis's tables share: Student's t quantile, a linear contrast of
+independent group means with its Welch interval (docs/analysis.md, "Size × opposition factorial"), and
+the paired percentile bootstrap over seeds (docs/analysis.md, "Claims over seeds")."""
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -32,3 +34,18 @@ def contrast(coefs, means, stds, ns, level: float = 0.95) -> dict:
     half = t_quantile(0.5 + level / 2, df) * se
     out.update(se=se, df=df, ci_lo=est - half, ci_hi=est + half)
     return out
+
+
+@functools.lru_cache(maxsize=None)
+def paired_draws(seeds: tuple, replicates: int, seed: int) -> np.ndarray:
+    """(replicates, n) positions into ``seeds`` drawn with replacement, fixed by ``seed`` and the seeds
+    themselves: every comparison on the same seeds is resampled with the same draws (paired by seed)."""
+    rng = np.random.default_rng([seed, *(int(s) for s in seeds)])
+    return rng.integers(0, len(seeds), size=(replicates, len(seeds)))
+
+
+def percentile_interval(replicates: np.ndarray, confidence: float) -> tuple[float, float]:
+    """The central ``confidence`` percentile interval of bootstrap replicates."""
+    tail = (1 - confidence) / 2
+    lo, hi = np.quantile(replicates, [tail, 1 - tail])
+    return float(lo), float(hi)

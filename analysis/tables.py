@@ -16,7 +16,8 @@ import pandas as pd
 
 from . import paper_values
 from .selection import cpg_label, cpgs_of, hand_label, objects_of
-from .loading import SPLIT_KEYS, Runs, cpg_key, split_groups, split_label, varying_split_keys
+from .keys import SPLIT_KEYS, cpg_key, split_groups, split_label, varying_split_keys
+from .loading import Runs
 from .markdown import table as markdown_table
 from .markdown import write_csv_and_markdown
 

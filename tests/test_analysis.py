@@ -28,7 +28,7 @@ from analysis.animation import AnimationOptions, animate_rollout, frame_steps  #
 from analysis.figures import gates, rewards, rollouts  # noqa: E402
 from analysis.figures.final_reward import plot_final_reward_heatmap  # noqa: E402
 from analysis.selection import moving_average  # noqa: E402
-from analysis.loading import SIZE_M  # noqa: E402
+from analysis.keys import SIZE_M  # noqa: E402
 
 N_TRIALS = 120
 

@@ -24,6 +24,7 @@ import synthetic_runs as syn  # noqa: E402
 import analysis  # noqa: E402
 from analysis import claims, learning_speed, paper_values  # noqa: E402
 from analysis import claims_over_seeds as cos  # noqa: E402
+from analysis import claims_over_seeds_markdown as cos_md  # noqa: E402
 from cpg_lab.records import final_reward  # noqa: E402
 
 
@@ -251,7 +252,7 @@ def test_the_claims_table_counts_the_units(three_seeds):
     learns = t.loc[claims.learns_check("icub")]
     assert learns["bar_from"] == "all units" and learns["units"] == 9 and learns["too_few"] == 1
     assert set(t["claim"]) == {1, 3, 4}        # one size per shape: claim 2 is not asked
-    md = cos.to_markdown(c, "Left out: nothing really.")
+    md = cos_md.to_markdown(c, "Left out: nothing really.")
     assert md.startswith("| # | check | verdict |") and md.rstrip().endswith("Left out: nothing really.")
     assert f"| 1 | {claims.ICUB_ABOVE_DLR_BEST} | **undecided** | 2 [1, 2] of 2 | 2 (paper) | 1 / 0 / 1 / 1 |" in md
 
@@ -277,7 +278,7 @@ def test_two_engines_are_counted_apart_and_side_by_side(tmp_path):
     best = c.checks[c.checks["check"] == claims.ICUB_ABOVE_DLR_BEST].set_index("engine")
     assert best.loc["pybullet", "verdict"] == cos.UNDECIDED      # the small sphere: the DLR wins at seed 2
     assert best.loc["mujoco", "verdict"] == cos.NOT_HELD and best.loc["mujoco", "count"] == 0
-    md = cos.to_markdown(c)
+    md = cos_md.to_markdown(c)
     assert md.startswith("### The checks at each level of engine\n\n| # | check | pybullet | mujoco |")
     row = next(ln for ln in md.splitlines() if ln.startswith(f"| 1 | {claims.ICUB_ABOVE_DLR_BEST} |"))
     assert row.endswith("| **undecided** 3 [2, 3] of 3 | **not held** 0 [0, 0] of 3 |")
@@ -293,4 +294,4 @@ def test_draw_all_writes_the_claims_over_seeds(three_seeds, tmp_path):
     units = pd.read_csv(tmp_path / "claim_comparisons.csv")
     assert len(checks) == len(c.checks) and len(units) == len(c.units)
     assert list(units.columns) == cos.UNIT_COLUMNS and list(checks.columns) == cos.CHECK_COLUMNS
-    assert (tmp_path / "claims_over_seeds.md").read_text() == cos.to_markdown(c)
+    assert (tmp_path / "claims_over_seeds.md").read_text() == cos_md.to_markdown(c)

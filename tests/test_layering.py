@@ -86,11 +86,7 @@ def package_inits_of(name: str) -> set[str]:
     return {".".join(parts[:k]) for k in range(1, len(parts))}
 
 
-@pytest.mark.parametrize("package", [
-    "cpg_lab",
-    pytest.param("analysis", marks=pytest.mark.xfail(strict=True, reason=(
-        "Runs.hand_order in analysis/loading.py imports analysis.selection, which imports analysis.loading"))),
-])
+@pytest.mark.parametrize("package", ["cpg_lab", "analysis"])
 def test_no_import_circle(graph, package):
     # a package's __init__ imported on the way to its modules is not an edge of ours: leave it out
     edges = {v: {w for w in ws if w not in package_inits_of(v)} for v, ws in graph.items()}

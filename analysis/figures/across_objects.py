@@ -11,7 +11,7 @@ import pandas as pd
 from cpg_lab.records import TRIAL
 
 from ..across_objects import ACROSS, PER_OBJECT, TRAINED_MEAN, same_value
-from ..loading import SPLIT_KEYS, cpg_sort_key, split_groups, split_label
+from ..keys import SPLIT_KEYS, cpg_sort_key, split_groups, split_label
 from .common import cpg_label, hand_label, plt
 
 

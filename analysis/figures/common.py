@@ -15,7 +15,7 @@ if "MPLBACKEND" not in os.environ and "ipykernel" not in sys.modules:
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..loading import cpg_key  # noqa: E402
+from ..keys import cpg_key  # noqa: E402
 from ..selection import (DETAIL_KINDS, DETAILS, HAND_LABELS, band_over_seeds, cpg_label, cpgs_of,  # noqa: E402,F401
                          detail_figures, details_level, hand_label, hand_order, moving_average,
                          object_grid, objects_of, ordered, pick_runs, slug)

@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 from ..factorial import POOLED, factor_levels, factors_of, level_label
-from ..loading import cpg_sort_key
+from ..keys import cpg_sort_key
 from .common import cpg_label, hand_label, plt
 
 LINE_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..loading import split_groups, split_label, varying_split_keys
+from ..keys import split_groups, split_label, varying_split_keys
 from ..tables import mean_std_label
 from .common import cpg_label, cpgs_of, hand_label, plt
 

@@ -33,8 +33,8 @@ import pandas as pd
 from cpg_lab.records import REWARD, TRIAL
 
 from .. import tables
-from ..loading import (SPLIT_KEYS, Runs, cpg_key, cpg_sort_key, final_reward, split_groups, split_label,
-                       trials_per_row)
+from ..keys import SPLIT_KEYS, cpg_key, cpg_sort_key, split_groups, split_label
+from ..loading import Runs, final_reward, trials_per_row
 from .common import (band_over_seeds, cpg_label, finish_grid_panel, grid_legend, hand_label, object_grid, plt,
                      save, slug)
 from .rewards import smoothed_rewards

@@ -8,7 +8,8 @@ import pandas as pd
 
 from cpg_lab.records import REWARD, TRIAL
 
-from ..loading import SPLIT_KEYS, Runs, rows_for_window, split_groups, split_label, varying_split_keys
+from ..keys import SPLIT_KEYS, split_groups, split_label, varying_split_keys
+from ..loading import Runs, rows_for_window
 from .common import (band_over_seeds, cpg_colour, cpg_label, cpgs_of, finish_grid_panel, grid_legend, hand_label,
                      moving_average, object_grid, plt)
 
