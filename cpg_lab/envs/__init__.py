@@ -13,3 +13,8 @@ CPG_ROTATE = "cpg_lab/CPGRotate-v0"
 
 if CPG_ROTATE not in registry:
     register(id=CPG_ROTATE, entry_point="cpg_lab.envs.cpg_rotate:CPGRotateEnv")
+
+HAND_ROTATE = "cpg_lab/HandRotate-v0"
+
+if HAND_ROTATE not in registry:
+    register(id=HAND_ROTATE, entry_point="cpg_lab.envs.hand_rotate:HandRotateEnv")
