@@ -52,7 +52,6 @@ class HandRotateEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         self.out = self.engine.reset("full")
-        self.rows = np.empty((self.steps, self.out.width))
         self.angle0 = self.engine.object_angle()
         self.t, self.counted = 0, 0.0
         self.q, self.contact = self._q_start.copy(), np.zeros(len(FINGERS))
@@ -68,12 +67,10 @@ class HandRotateEnv(gym.Env):
         if not np.isfinite(a).all():
             raise ValueError(f"step {self.t}: the action holds NaN or infinite values ({a.tolist()})")
         q_des = self.hand.out_to_q_des((np.clip(a, -1.0, 1.0) + 1.0) / 2.0)
-        out, rows = self.out, self.rows
-        rows[self.t] = self.engine.step(q_des)
-        seen = rows[:self.t + 1]  # the trial's divergence policy on the periods so far, as a trial applies it
-        self.sim._check(seen, seen[:, out.q], seen[:, out.qd], seen[:, out.angle])
-        row = rows[self.t]
+        out = self.out
+        row = np.asarray(self.engine.step(q_des), dtype=float)
         q, qd, angle = row[out.q], row[out.qd], row[out.angle]
+        self.sim.check(row[None], q[None], qd[None], np.array([angle]), first=self.t)  # the trial's policy
         contacts = np.array([row[out.force_index].sum() > 0, row[out.force_thumb].sum() > 0], dtype=float)
         omega = float(row[out.omega]) if out.omega is not None else 0.0
         rotation = float(angle - self.angle0)

@@ -56,9 +56,9 @@ class Engine(Protocol):
     def joint_angles(self) -> list[float]:
         """Every movable joint's angle now, in `scene.hand.movable`'s order."""
 
-    def unsound(self, rows: np.ndarray) -> tuple[np.ndarray, str] | None:
+    def unsound(self, rows: np.ndarray, first: int = 0) -> tuple[np.ndarray, str] | None:
         """Per row, whether the engine itself found the period unsound, and its words for it (None: it
-        has no such check)."""
+        has no such check); `first` is the trial's period of the first row."""
 
     def picture(self) -> "Picture":
         """The scene drawn (cpg_lab/sim/picture.py); PictureUnavailable where this engine cannot."""

@@ -288,9 +288,9 @@ class MujocoEngine:
             return sensordata
         return step
 
-    def unsound(self, rows: np.ndarray) -> tuple[np.ndarray, str]:
+    def unsound(self, rows: np.ndarray, first: int = 0) -> tuple[np.ndarray, str]:
         """Where MuJoCo reset itself (it does when its accelerations are unusable: its clock starts again)."""
-        expected = np.arange(1, len(rows) + 1) * self.substeps * self.physics_dt
+        expected = np.arange(first + 1, first + len(rows) + 1) * self.substeps * self.physics_dt
         reset = np.abs(rows[:, self._clock] - expected) > 0.5 * self.physics_dt
         return reset, "MuJoCo found its accelerations unusable (NaN or huge)"
 

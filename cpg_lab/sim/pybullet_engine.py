@@ -176,7 +176,7 @@ class PyBulletEngine:
     def joint_angles(self) -> list[float]:
         return [s[0] for s in self.client.getJointStates(self.body, self.movable)]
 
-    def unsound(self, rows: np.ndarray) -> None:
+    def unsound(self, rows: np.ndarray, first: int = 0) -> None:
         """PyBullet has no check of its own: the runner's bounds are all there is."""
         return None
 

@@ -106,7 +106,7 @@ class Simulation:
                 rows[k] = step(target)
         q, qd = rows[:, out.q], rows[:, out.qd]
         angle = rows[:, out.angle] if out.angle is not None else np.array([engine.object_angle()])
-        self._check(rows, q, qd, angle)
+        self.check(rows, q, qd, angle)
         forces = np.stack([rows[:, out.force_index].sum(axis=1), rows[:, out.force_thumb].sum(axis=1)], axis=1)
         full = sensing == "full"
         tips = rows[:, out.tips].reshape(-1, 2, 3) - self.scene.object.position if full else None
@@ -122,23 +122,24 @@ class Simulation:
         return rec
 
     # -- the divergence policy -----------------------------------------------------------------
-    def _check(self, rows: np.ndarray, q: np.ndarray, qd: np.ndarray, angle: np.ndarray) -> None:
+    def check(self, rows: np.ndarray, q: np.ndarray, qd: np.ndarray, angle: np.ndarray, first: int = 0) -> None:
         """The first control period that is not a sound one, if any: a DOF past its range by more than
         controller.max_range_excursion_deg or faster than controller.max_joint_velocity, NaN, or one the
-        engine found unsound itself. The object's angle is checked where the engine read it."""
+        engine found unsound itself. The object's angle is checked where the engine read it. `first`: the
+        trial's period of the first row (a caller stepping one period at a time checks each as it comes)."""
         wild = ~np.all((self._q_lo <= q) & (q <= self._q_hi) & (np.abs(qd) <= self.scene.max_velocity), axis=1)
         finite = np.isfinite(angle)
         if len(angle) == len(wild):
             wild |= ~finite
         elif not finite[-1]:
             wild[-1] = True
-        own = self.engine.unsound(rows)
+        own = self.engine.unsound(rows, first)
         if own is not None:
             wild |= own[0]
         bad = np.flatnonzero(wild)
         if len(bad):
             k = int(bad[0])
-            self.diverged(k, q[k], qd[k], own[1] if own is not None and own[0][k] else None)
+            self.diverged(first + k, q[k], qd[k], own[1] if own is not None and own[0][k] else None)
 
     def diverged(self, step: int, q, qd, reason: str | None = None) -> None:
         """Raises PhysicsDiverged: one line naming what tripped — the engine's `reason`, NaN, a joint
