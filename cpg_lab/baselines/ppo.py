@@ -1,0 +1,104 @@
+"""PPO on `cpg_lab/HandRotate-v0` with the settings docs/baselines.md fixed before its runs.
+
+    python -m cpg_lab.baselines.ppo --out DIR [--seed 0] [--trials 5000] hand=dlr object=sphere_small physics=mujoco
+
+Writes DIR/trials.parquet (one row per episode = trial: `trial`, `reward`, the episode's return, which
+is the trial's reward) and, last, DIR/result.json (the final reward over the last 5% of trials, as
+Tables 3 and 4 read it). A finished DIR is never run again; an unfinished one starts again from trial 0
+(stable-baselines3 keeps no state a run could resume from bit for bit). Bad input: one line, exit 2.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from cpg_lab import records
+from cpg_lab.config.errors import ConfigError
+
+# docs/baselines.md: SB3's PPO defaults, written out so that a change of SB3's defaults cannot move them,
+# and VecNormalize on observations and rewards (RL Baselines3 Zoo's `normalize: true` for MuJoCo tasks).
+PPO_SETTINGS = dict(learning_rate=3e-4, n_steps=2048, batch_size=64, n_epochs=10, gamma=0.99, gae_lambda=0.95,
+                    clip_range=0.2, ent_coef=0.0, vf_coef=0.5, max_grad_norm=0.5)
+NET_ARCH = [64, 64]
+EXTRA = 'pip install -e ".[baselines]"'
+
+
+def _sb3():
+    try:
+        import stable_baselines3
+        import torch
+    except ImportError as err:
+        raise ConfigError(f"the PPO baseline needs stable-baselines3 and torch ({err}): {EXTRA}") from None
+    return stable_baselines3, torch
+
+
+def train(overrides, seed: int, trials: int, out: Path, n_steps: int | None = None) -> dict:
+    """PPO for `trials` episodes of HandRotate-v0 under `overrides`; the run's files in `out`."""
+    sb3, torch = _sb3()
+    import gymnasium
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    import cpg_lab.envs  # noqa: F401 - registers the environments
+
+    if (out / records.RESULT).exists():
+        raise ConfigError(f"{out}: a finished run (its {records.RESULT}); choose another --out")
+    torch.set_num_threads(1)  # one thread: the same sums in the same order, run after run
+    env = gymnasium.make(cpg_lab.envs.HAND_ROTATE, overrides=list(overrides))
+    steps = env.unwrapped.steps
+    venv = VecNormalize(DummyVecEnv([lambda: env]), norm_obs=True, norm_reward=True, gamma=PPO_SETTINGS["gamma"])
+    venv.seed(seed)
+    rewards: list[float] = []
+
+    class Episodes(BaseCallback):
+        """Each finished episode's trial reward; stops after `trials` of them."""
+
+        def _on_step(self) -> bool:
+            for done, info in zip(self.locals["dones"], self.locals["infos"]):
+                if done:
+                    rewards.append(float(info["trial_reward"]))
+            return len(rewards) < trials
+
+    settings = dict(PPO_SETTINGS, n_steps=n_steps or PPO_SETTINGS["n_steps"])
+    model = sb3.PPO("MlpPolicy", venv, seed=seed, policy_kwargs=dict(net_arch=NET_ARCH), device="cpu", verbose=0,
+                    **settings)
+    start = time.time()
+    model.learn(total_timesteps=trials * steps + settings["n_steps"], callback=Episodes())
+    venv.close()
+    rewards = rewards[:trials]
+    out.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame({records.TRIAL: np.arange(len(rewards)), records.REWARD: rewards}).to_parquet(
+        out / records.TRIALS, index=False)
+    result = {"final_reward": records.final_reward(np.array(rewards)), "trials": len(rewards), "learner": "ppo",
+              "seed": seed, "overrides": list(overrides), "settings": {**settings, "net_arch": NET_ARCH},
+              "stable_baselines3": sb3.__version__, "torch": torch.__version__, "wall_time_s": time.time() - start}
+    (out / records.RESULT).write_text(json.dumps(result, indent=1) + "\n")
+    return result
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m cpg_lab.baselines.ppo", description=__doc__.split("\n\n")[0])
+    ap.add_argument("overrides", nargs="*", help="Hydra overrides, as run.py's (hand=dlr object=cube_large ...)")
+    ap.add_argument("--out", required=True, type=Path)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--trials", type=int, default=5000)
+    a = ap.parse_args(argv)
+    try:
+        if a.trials < 1:
+            raise ConfigError(f"--trials {a.trials}: must be at least 1")
+        result = train(a.overrides, a.seed, a.trials, a.out)
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    print(f"ppo: {result['trials']} trials, final reward {result['final_reward']:.4g}, in {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,42 @@
+"""The PPO baseline (cpg_lab/baselines/ppo.py, docs/baselines.md): where the `[baselines]` extra is
+installed, a few episodes for real, the same seed giving the same trials, a finished run refused;
+where it is not, one line naming the extra."""
+from __future__ import annotations
+
+import importlib.util
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from cpg_lab import records
+from cpg_lab.config.errors import ConfigError
+
+HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
+
+
+@pytest.mark.skipif(HAVE_SB3, reason="the [baselines] extra is installed")
+def test_without_the_extra_the_baseline_is_one_line_naming_it(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "cpg_lab.baselines.ppo", "--out", str(tmp_path / "run"), "hand=dlr"],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1
+    assert 'pip install -e ".[baselines]"' in res.stderr and not (tmp_path / "run").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not HAVE_SB3, reason='needs the [baselines] extra: pip install -e ".[baselines]"')
+def test_ppo_learns_a_few_trials_the_same_way_twice_and_keeps_a_finished_run(tmp_path):
+    from cpg_lab.baselines import ppo
+    overrides = ["hand=dlr", "physics=mujoco"]
+    first = ppo.train(overrides, seed=1, trials=4, out=tmp_path / "a", n_steps=256)
+    second = ppo.train(overrides, seed=1, trials=4, out=tmp_path / "b", n_steps=256)
+    a = pd.read_parquet(tmp_path / "a" / records.TRIALS)
+    b = pd.read_parquet(tmp_path / "b" / records.TRIALS)
+    assert len(a) == 4 and np.array_equal(a[records.REWARD], b[records.REWARD]) and (a[records.REWARD] >= 0).all()
+    assert first["final_reward"] == second["final_reward"] == a[records.REWARD].iloc[-1]  # 5% of 4: the last
+    assert json.loads((tmp_path / "a" / records.RESULT).read_text())["learner"] == "ppo"
+    with pytest.raises(ConfigError, match="a finished run"):
+        ppo.train(overrides, seed=1, trials=4, out=tmp_path / "a")
