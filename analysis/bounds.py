@@ -148,7 +148,7 @@ def learned_parameters(network: CPGNetwork, rollout_y, trials: pd.DataFrame,
     """(source, {CPG parameter: its learner output y}) of one run: its last rollout's y (``rollout_y``,
     None when the run has no recorded one) or its final trials' decoded parameters mapped onto y by
     ``network.ranges()``. Gates left out; a parameter the trials lack is left out."""
-    names = [n for n in network.output_names if not n.startswith("gate.")]
+    names = [n for n in network.output_names if not n.startswith(records.gate_column(""))]
     if rollout_y is not None and len(rollout_y) == network.n_outputs:
         y = dict(zip(network.output_names, np.asarray(rollout_y, dtype=float)))
         return ROLLOUT, {n: float(y[n]) for n in names}

@@ -38,6 +38,8 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
+from cpg_lab.records import gate_column
+
 from . import claims, learning_speed, paper_values
 from .keys import CPG_ORDER, SIZES, SPLIT_KEYS, cpg_key, rows_at, split_groups
 from .loading import Runs
@@ -327,7 +329,7 @@ def mixtures_check(hand) -> str:
 def mixture_rows(sv: SeedValues) -> list[tuple[dict, np.ndarray | None]]:
     """Claim 4's gate mixtures, per hand × object with CPG-H runs: the pairs of seeds whose final gates
     are ≥ MIXTURE_L1 apart and whose final rewards are within SAME_REWARD of the larger."""
-    gates = [f"gate.{j}" for j in learning_speed.GATES]
+    gates = [gate_column(j) for j in learning_speed.GATES]
     if "H" not in sv.cpgs:
         return []
     frame = sv.frame if all(c in sv.frame for c in gates) else sv.frame.iloc[:0].assign(**{c: np.nan for c in gates})

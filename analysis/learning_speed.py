@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from cpg_lab.records import REWARD, TRIAL
+from cpg_lab.records import REWARD, TRIAL, gate_column
 
 from .selection import cpg_label, hand_label, moving_average, objects_of
 from .keys import SPLIT_KEYS, cpg_key, cpg_sort_key, rows_at, split_groups, split_label, varying_split_keys
@@ -119,7 +119,7 @@ def run_speed_table(runs: Runs, window: int = 50, early: float = EARLY_FRACTION)
                "peak_reward": peak, "fell_at": fell_at,
                "n_trials": float(np.sum(w)) if w is not None else float(len(g))}
         for j in GATES:
-            c = f"gate.{j}"
+            c = gate_column(j)
             if c in g.columns and g[c].notna().any():
                 row[c] = final_reward(g[c].to_numpy(dtype=float), float(r["final_fraction"]), w)
         rows.append(row)
@@ -184,7 +184,7 @@ def gate_mixtures(per_run: pd.DataFrame) -> pd.DataFrame:
     """Per hand × object (× levels) with a finished CPG-H run: its seeds' final rewards and gate
     vectors and, from two seeds on, the reward's CV (std / mean) and spread ((max − min) / max), the largest L1
     distance between two seeds' gate vectors (``max_gate_distance``) with the pair it is between."""
-    cols = [f"gate.{j}" for j in GATES]
+    cols = [gate_column(j) for j in GATES]
     if per_run.empty or not all(c in per_run for c in cols):
         return pd.DataFrame()
     h = per_run[per_run["cpg"].map(cpg_key) == "H"].dropna(subset=cols)

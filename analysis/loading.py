@@ -20,9 +20,9 @@ import pyarrow.parquet as pq
 from omegaconf import DictConfig, OmegaConf
 
 from cpg_lab import records
-from cpg_lab.app.outputs import FIRST_HYDRA, HYDRA, IDENTITY, ROLLOUTS
 from cpg_lab.records import DOF_SLOTS as SLOTS  # noqa: F401 - the analysis's name for them
 from cpg_lab.records import CONTROL_DT, FINAL_FRACTION, ROWS_COLUMN, STEP, final_reward  # noqa: F401 - re-exported
+from cpg_lab.records import FIRST_HYDRA, HYDRA, IDENTITY, ROLLOUTS
 
 from .keys import CURRICULUM_OBJECT, KEYS, SPLIT_DEFAULTS, hand_order, object_dimension_m, size_label
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from cpg_lab.records import CONTACT, CONTACT_STATES, STEP, TIME, dof_column
+from cpg_lab.records import CONTACT, CONTACT_STATES, STEP, TIME, contact_fractions, dof_column
 
 from .keys import SPLIT_KEYS
 from .loading import SLOTS, Runs
@@ -17,12 +17,6 @@ def rollout_time(ro: pd.DataFrame, control_dt: float) -> np.ndarray:
     """A rollout's time column (s); from its steps at the run's control step (``control_dt``, the
     loader's column of that name) if it has none."""
     return (ro[TIME] if TIME in ro.columns else ro[STEP] * control_dt).to_numpy()
-
-
-def contact_fractions(contact) -> np.ndarray:
-    """The fraction of a rollout's steps in each of CONTACT_STATES (its CONTACT column, clipped to them)."""
-    c = np.asarray(contact, dtype=int).clip(0, len(CONTACT_STATES) - 1)
-    return np.bincount(c, minlength=len(CONTACT_STATES)) / max(len(c), 1)
 
 
 def finger_alternations(contact: np.ndarray) -> int:

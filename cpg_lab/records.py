@@ -93,6 +93,21 @@ def force_column(finger: str) -> str:
     return f"force.{finger}"
 
 
+# ---------------------------------------------------------------------- read beside the columns
+IDENTITY = "identity.yaml"  # in FIRST_HYDRA: the resolved config that decides a run's numbers (cpg_lab/app/outputs.py)
+
+
+def gate_column(expert: str) -> str:
+    """trials.parquet: CPG-H's selector gate s_j of one expert CPG (Eq. 5): 'gate.C'."""
+    return f"gate.{expert}"
+
+
+def contact_fractions(contact) -> np.ndarray:
+    """The fraction of steps in each of CONTACT_STATES, from a rollout's CONTACT codes (clipped to them)."""
+    c = np.asarray(contact, dtype=int).clip(0, len(CONTACT_STATES) - 1)
+    return np.bincount(c, minlength=len(CONTACT_STATES)) / max(len(c), 1)
+
+
 def upgraded_trials(trials: pd.DataFrame) -> pd.DataFrame:
     """Trials of any schema version under today's column names (in place: the same order)."""
     renamed = {old: new for old, new in EARLIER_TRIAL_COLUMNS.items()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from cpg_lab.records import REWARD, TRIAL
+from cpg_lab.records import REWARD, TRIAL, gate_column
 
 from ..loading import Runs, rows_for_window
 from .common import GATE_COLOURS, hand_label, moving_average, plt
@@ -17,7 +17,7 @@ def gate_data(runs: Runs, hand, obj, window: int = 50) -> pd.DataFrame:
     (gate '' and column ``reward_smooth``) — long format, one row per seed × trial × gate."""
     t = runs.trials
     t = t[(t["hand"] == hand) & (t["object"] == obj)]
-    gcols = [f"gate.{g}" for g in GATES]
+    gcols = [gate_column(g) for g in GATES]
     parts = []
     for run, g in t.groupby("run", observed=True, sort=False):
         if not any(c in g.columns and g[c].notna().any() for c in gcols):

@@ -13,10 +13,11 @@ import math
 import numpy as np
 import pandas as pd
 
-from cpg_lab.records import CONTACT, CONTACT_STATES, CONTROL_DT, FINGERS, STEP, TIME, dof_column, tip_column
+from cpg_lab.records import (CONTACT, CONTACT_STATES, CONTROL_DT, FINGERS, STEP, TIME, contact_fractions, dof_column,
+                              tip_column)
 
 from .. import paper_values
-from ..measures import contact_fractions, one_swing, rollout_time, slot_label  # noqa: F401 - one_swing: the figure's name too
+from ..measures import one_swing, rollout_time, slot_label  # noqa: F401 - one_swing: the figure's name too
 from ..loading import SLOTS, Runs
 from ..selection import out_vector_cell
 from .common import (FINGER_COLOURS, cpg_label, cpgs_of, hand_label, objects_of, pick_runs, plt)
