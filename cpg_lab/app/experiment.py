@@ -110,6 +110,13 @@ def config_on_object(cfg: DictConfig, obj) -> DictConfig:
     return one
 
 
+def act(network: CPGNetwork, sim, y: np.ndarray, steps: int, dt: float, sensing: str = "full"):
+    """One trial from the learner's y: the CPG's trajectory (Eqs 3, 9-12), q_des, the trial's record.
+    -> (out, record)."""
+    out = network.trajectory(y, steps=steps, dt=dt)
+    return out, sim.run_trial(sim.hand.out_to_q_des(out), sensing=sensing)
+
+
 class Experiment:
     """The pieces of one run, composed: a simulation and an input code per object, the CPG network,
     the learner. A run trains on one object (cfg.object) unless `curriculum.objects` names several:
@@ -150,9 +157,7 @@ class Experiment:
         return self.cfg if obj is self.cfg.object else config_on_object(self.cfg, obj)
 
     def act(self, name: str, y: np.ndarray, sensing: str = "full"):
-        out = self.network.trajectory(y, steps=self.steps, dt=self.dt)
-        sim = self.sims[name]
-        return out, sim.run_trial(sim.hand.out_to_q_des(out), sensing=sensing)
+        return act(self.network, self.sims[name], y, self.steps, self.dt, sensing)
 
     def trial(self, trial: int) -> dict:
         """One learning trial; returns its row of trials.parquet."""

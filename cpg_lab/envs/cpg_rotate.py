@@ -11,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from cpg_lab.app.experiment import prepare_config
+from cpg_lab.app.experiment import act, prepare_config
 from cpg_lab.config.compose import check_command_keys, compose_config
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.config.schema import typed_learner
@@ -62,8 +62,7 @@ class CPGRotateEnv(gym.Env):
         if not np.isfinite(y).all():
             raise ValueError(f"step {self.trials}: the action holds NaN or infinite values ({y.tolist()})")
         y = np.clip(y, 0.0, 1.0)
-        out = self.network.trajectory(y, steps=self.steps, dt=self.dt)
-        record = self.sim.run_trial(self.sim.hand.out_to_q_des(out), sensing="learning")
+        _, record = act(self.network, self.sim, y, self.steps, self.dt, sensing="learning")
         reward = self.sim.reward(record)
         if not math.isfinite(reward):
             raise ValueError(f"step {self.trials}: the physics returned a non-finite reward ({reward})")

@@ -8,7 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cpg_lab.records import CONTACT_STATES, DOF_SLOTS, FINGERS, contact_column, dof_column, force_column, tip_column
+from cpg_lab.records import (CONTACT_STATES, DOF_SLOTS, FINGERS, contact_column, contact_fractions, dof_column,
+                             force_column, tip_column)
 from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.engine import SENSING, Engine, closed_on_failure
 from cpg_lab.sim.reward import reward_divisor, reward_of_rotation
@@ -36,7 +37,7 @@ class TrialRecord:
         return float(self.object_angle[-1])
 
     def contact_fractions(self) -> dict[str, float]:
-        counts = np.bincount(self.contact, minlength=4) / len(self.contact)
+        counts = contact_fractions(self.contact)
         return {contact_column(name): float(c) for name, c in zip(CONTACT_STATES, counts)}
 
     def columns(self) -> dict[str, np.ndarray]:
