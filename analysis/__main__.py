@@ -19,7 +19,6 @@ def main(argv=None) -> int:
     p.add_argument("--pick", default="median",
                    help="run shown in rollout figures per CPG: median, best or a seed (median)")
     p.add_argument("--formats", default="png,pdf", help="figure formats (png,pdf)")
-    p.add_argument("--no-gif", action="store_true", help="skip the rollout animations (one per hand)")
     p.add_argument("--details", choices=("all", "paper", "none"), default="all",
                    help="per-object figures (contacts, fingertips, joints, gates): every object, "
                         "only the paper's figures' objects, or none (all)")
@@ -36,7 +35,7 @@ def main(argv=None) -> int:
     pick = int(a.pick) if a.pick.lstrip("-").isdigit() else a.pick
     out = Path(a.out) if a.out else Path(a.paths[0]) / "figures"
     draw_all(runs, out, window=a.window, band=a.band, formats=tuple(a.formats.split(",")),
-             pick=pick, gif=not a.no_gif, details="none" if a.no_details else a.details)
+             pick=pick, details="none" if a.no_details else a.details)
     return 0
 
 

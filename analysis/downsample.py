@@ -35,7 +35,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from cpg_lab.app.outputs import atomic_write_bytes
+from cpg_lab.records import atomic_write_bytes
 from cpg_lab.records import FIRST_HYDRA, HYDRA, IDENTITY, RESULT, ROLLOUTS, TRIAL, TRIALS
 
 from .loading import ROWS_COLUMN, find_run_dirs, rollout_files

@@ -3,7 +3,7 @@
 PyBullet applies ``object.hinge_damping`` as an explicit torque −c·ω from the start of each physics
 step, ω_{n+1} = (1 − x) ω_n with x = dt·c/I: past x = 1 each step reverses the spin, past 2 it grows
 until Bullet's speed clamp (docs/physics.md, "The objects"). Today a run refuses such a damping before
-its first trial (``cpg_lab.sim.objects.validate_hinge``: x above ``MAX_DAMPING_STEP``); runs made before
+its first trial (``cpg_lab.model.objects.validate_hinge``: x above ``MAX_DAMPING_STEP``); runs made before
 that refusal existed were not refused. Each damped run is judged here by that same check on its own
 config — the object's inertia about the hinge from its size and mass or density, the hand's physics
 step (``physics_step``: controller.control_dt / hand.substeps) — and is invalid where the check would
@@ -18,7 +18,7 @@ import pandas as pd
 from omegaconf import OmegaConf
 
 from cpg_lab.config.errors import ConfigError
-from cpg_lab.sim.objects import damped_speed, damping_step, object_mass_and_inertia, physics_step, validate_hinge
+from cpg_lab.model.objects import damped_speed, damping_step, object_mass_and_inertia, physics_step, validate_hinge
 
 from .across_objects import is_curriculum
 from .keys import SPLIT_KEYS

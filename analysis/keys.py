@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import pandas as pd
 
+from cpg_lab.names import CPG_ORDER, cpg_key  # noqa: F401 - the analysis's names for them
 from cpg_lab.config.schema import CpgConfig, HandConfig, ObjectConfig, PhysicsConfig, TaskConfig, ThumbConfig
 
 SIZES = ("small", "medium", "large")
 SHAPES = ("sphere", "cylinder", "cube")
-CPG_ORDER = ("S", "M", "C", "H")
 SIZE_M = {"small": 0.028, "medium": 0.032, "large": 0.036}   # radius or cube edge (paper §3)
 KEYS = ("hand", "object", "shape", "size", "cpg", "learner", "seed")
 # Besides hand × object × CPG, what the final-reward table and the reward curves keep apart: runs of
@@ -56,13 +56,6 @@ def object_dimension_m(obj_cfg: dict | None, size=None) -> float:
     if isinstance(v, (int, float)):
         return float(v)
     return SIZE_M.get(str(v), float("nan"))
-
-
-def cpg_key(name) -> str:
-    """A CPG's name as conf/cpg names it ('H', also 'CPG-H', 'cpg_h') as S/M/C/H where it is one."""
-    s = str(name).strip()
-    u = s.upper().removeprefix("CPG").lstrip("-_ ")
-    return u if u in CPG_ORDER else s
 
 
 def cpg_sort_key(name) -> tuple:

@@ -7,6 +7,7 @@ learning_speed, measures, claims, …), the drawing in figures/.
 
 from __future__ import annotations
 
+import shlex
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,7 +17,6 @@ import pandas as pd
 
 from . import (across_objects, bounds, claims, claims_over_seeds, claims_over_seeds_markdown, factorial, hinge_stability,
                learning_speed, measures, tables)
-from .animation import animate_rollout
 from .figures import across_objects as fao
 from .figures import factorial as ffx
 from .figures import gates as fg
@@ -29,7 +29,7 @@ from .keys import cpg_key, split_groups, split_label
 from .loading import Runs
 from .markdown import table as markdown_table
 from .markdown import write_csv_and_markdown
-from .selection import detail_figures, details_level, slug
+from .selection import detail_figures, details_level, hand_label, slug
 from .paper_values import PAPER_FIGURES, paper_hand
 
 
@@ -70,7 +70,7 @@ def paper_figure_index(runs: Runs, done: dict, levels: list[tuple[str, Runs]] | 
 
 
 def _gif_run(runs: Runs, hand):
-    """The hand's run to animate: among its runs with a rollout, finished ones first, CPG-H first, then
+    """The hand's run to watch: among its runs with a rollout, finished ones first, CPG-H first, then
     the highest final reward."""
     r = runs.runs[(runs.runs["n_rollouts"] > 0) & (runs.runs["hand"] == hand)]
     if r.empty:
@@ -91,7 +91,6 @@ class Inputs:
     formats: tuple
     pick: Any
     which: str                  # details_level
-    gif: bool
     quiet: bool
     table: pd.DataFrame | None = None                    # final_reward
     speed: learning_speed.SpeedTables | None = None      # learning_speed
@@ -268,18 +267,13 @@ def _out_vector(i: Inputs) -> Output:
     return out
 
 
-def _animation(i: Inputs) -> Output:   # one per hand (docs/analysis.md, "Watching a rollout")
-    out = []
-    for hand in i.runs.hands if i.gif else []:
+def _to_watch(i: Inputs) -> Output:   # the product draws animations (docs/replay.md); the analysis names one per hand
+    for hand in i.runs.hands if not i.quiet else []:
         run = _gif_run(i.runs, hand)
-        if run is None:
-            if not i.quiet:
-                print(f"analysis: animation skipped: no run of the {hand} hand has a rollout")
-            continue
-        p = animate_rollout(i.runs, run, i.out_dir / f"{slug('rollout', hand, run)}.gif", quiet=i.quiet)
-        if p is not None:
-            out.append((f"animation_{hand}", [p], pd.DataFrame({"run": [run]})))
-    return out
+        if run is not None:
+            path = i.runs.run_info(run)["path"]
+            print(f"analysis: to watch the {hand_label(hand)}'s rollout: python -m cpg_lab.replay {shlex.quote(path)}")
+    return []
 
 
 def _paper_figures(i: Inputs) -> Output:
@@ -309,13 +303,13 @@ STEPS: tuple[Step, ...] = (
     Step("learners", _learners),
     Step("across_objects", _across_objects),
     Step("out_vector", _out_vector),
-    Step("animation", _animation),
+    Step("to_watch", _to_watch),
     Step("paper_figures", _paper_figures, needs=("done",)),
 )
 
 
 def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=("png", "pdf"),
-             pick="median", gif: bool = True, details: bool | str = True, quiet: bool = False) -> dict:
+             pick="median", details: bool | str = True, quiet: bool = False) -> dict:
     """Write all tables and figures into ``out_dir``: the STEPS, in order.
 
     Returns {name: {"files": [Path, ...], "data": DataFrame}} — the data each figure draws.
@@ -329,7 +323,7 @@ def draw_all(runs: Runs, out_dir, window: int = 50, band: str = "std", formats=(
     t0 = time.perf_counter()
     per_object, curriculum = across_objects.split_runs(runs)
     inputs = Inputs(everything=runs, runs=per_object, curriculum=curriculum, out_dir=out_dir, window=window,
-                    band=band, formats=tuple(formats), pick=pick, which=which, gif=gif, quiet=quiet,
+                    band=band, formats=tuple(formats), pick=pick, which=which, quiet=quiet,
                     levels=rollout_levels(per_object))
     made = {"done"}
     for step in STEPS:

@@ -8,27 +8,15 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from cpg_lab.names import HAND_LABELS, cpg_label, hand_label  # noqa: F401 - the figures' labels
+
 from .keys import CPG_ORDER, SHAPES, SIZES, cpg_key, cpg_sort_key, hand_order  # noqa: F401 - hand_order for figures
 from .loading import Runs
 from .paper_values import PAPER_FIGURES, paper_hand
 
 
-HAND_LABELS = {"icub": "iCub", "dlr": "DLR/HIT II"}
 DETAIL_KINDS = ("contacts", "fingertips", "joints", "gates")     # the per-object figures
 DETAILS = ("all", "paper", "none")
-
-
-def cpg_label(name) -> str:
-    k = cpg_key(name)
-    return f"CPG-{k}" if k in CPG_ORDER else str(name)
-
-
-def hand_label(name) -> str:
-    n = str(name).lower()
-    for k, v in HAND_LABELS.items():
-        if k in n:
-            return v
-    return str(name)
 
 
 def ordered(values, canonical) -> list:

@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from cpg_lab.model.objects import object_radius
 from cpg_lab.records import CONTACT, OBJECT_ANGLE, dof_column, force_column, tip_column
 
 from .markdown import table as markdown_table
@@ -108,12 +109,6 @@ def size_exponent(df: pd.DataFrame, value: str, levels=("shape", "cpg"), radius:
     return {"b": float(coef[0]), "low": float(coef[0] - half), "high": float(coef[0] + half), "n": n}
 
 
-def object_radius(obj: dict) -> float:
-    """The hinge-to-surface distance a finger pushes at (m): a sphere's or cylinder's radius, half a
-    cube's edge (conf/object: `size` is a radius, or a cube's edge)."""
-    return float(obj["size"]) / 2 if obj["shape"] == "cube" else float(obj["size"])
-
-
 def law_data(runs) -> pd.DataFrame:
     """One row per finished run with a rollout (its last, noise-free one): its keys, final reward, the
     object's radius and law_terms, with μ = object.friction × hand.friction (the engines multiply them)
@@ -125,8 +120,7 @@ def law_data(runs) -> pd.DataFrame:
         if ro is None or not len(ro):
             continue
         cfg = runs.config(info["run"])
-        obj = {"size": cfg.object.size, "shape": cfg.object.shape}
-        radius = object_radius(obj)
+        radius = float(object_radius(cfg.object))
         mu = float(cfg.object.friction) * float(cfg.hand.friction)
         terms = law_terms(ro, radius, mu, float(cfg.object.hinge_friction))
         rows.append({**{k: info[k] for k in ("run", "engine", "hand", "object", "shape", "size", "cpg", "seed")},
@@ -161,7 +155,7 @@ def paper_exponents() -> pd.DataFrame:
     for shape in ("sphere", "cylinder", "cube"):
         for size in ("small", "medium", "large"):
             cfg = compose_config([f"object={shape}_{size}"])
-            radius[shape, size] = object_radius({"size": cfg.object.size, "shape": cfg.object.shape})
+            radius[shape, size] = float(object_radius(cfg.object))
     paper["radius_m"] = [radius[s, z] for s, z in zip(paper["shape"], paper["size"])]
     return pd.DataFrame([{"engine": "paper", "hand": h, "value": "final_reward", **size_exponent(d, "final_reward")}
                          for h, d in paper.groupby("hand", sort=False)])

@@ -26,7 +26,6 @@ def main() -> int:
     p = argparse.ArgumentParser()
     p.add_argument("--keep", help="write the sweep here (kept) instead of a temporary folder")
     p.add_argument("--trials", type=int, default=5000)
-    p.add_argument("--gif", action="store_true", help="also try the GIF (needs the physics)")
     a = p.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(a.keep or tmp) / "sweep"
@@ -37,7 +36,7 @@ def main() -> int:
         runs = analysis.load_runs([root], quiet=True)
         t_load = time.perf_counter() - t0
         t0 = time.perf_counter()
-        done = analysis.draw_all(runs, root / "figures", gif=a.gif, quiet=True)
+        done = analysis.draw_all(runs, root / "figures", quiet=True)
         t_draw = time.perf_counter() - t0
         files = [f for v in done.values() for f in v["files"]]
         for f in files:

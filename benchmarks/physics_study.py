@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_physics import trajectories  # noqa: E402
 from conftest import compose_config  # noqa: E402
-from cpg_lab.sim.hand import DOF_SLOTS  # noqa: E402
+from cpg_lab.model.hand import DOF_SLOTS  # noqa: E402
 from cpg_lab.sim.engines import make_simulation  # noqa: E402
 
 OBJECTS = ("sphere_small", "cylinder_medium", "cube_large")

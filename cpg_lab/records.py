@@ -8,8 +8,8 @@ A run folder (docs/architecture.md, "Outputs") holds
 - ``rollouts/[<object>/]trial_NNNNNN.parquet``: a row per control step of a noise-free rollout
   (STEP, TIME, ``out.<slot>``, ``q_des.<slot>``, ``q.<slot>``, ``torque.<slot>``, fingertips,
   CONTACT, forces, OBJECT_ANGLE), and beside it ``trial_NNNNNN.json``: the noise-free parameters
-  that made it (the learner's greedy outputs y and the CPG's decoding of them), from which
-  ``replay_q_des`` gives the rollout's ``q_des`` bit for bit;
+  that made it (the learner's greedy outputs y and the CPG's decoding of them), from which the run's
+  pipeline (cpg_lab/rollout.py) gives the rollout's ``out`` and ``q_des`` bit for bit;
 - ``result.json`` (RESULT_KEYS, with SCHEMA_VERSION), written last: the mark of a finished run;
 - ``run_config/`` and ``.hydra/``: the config it was made with.
 
@@ -21,7 +21,9 @@ import copy
 import functools
 import json
 import math
+import os
 import re
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
@@ -159,6 +161,25 @@ def result_version(result: dict) -> int:
     return int(result.get("schema_version", 1))
 
 
+# ---------------------------------------------------------------------- writing
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write to a temporary file in the same folder, then rename: readers never see half a file (every
+    file of a run folder, and its small copies, is written so)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+
 # ---------------------------------------------------------------------- a rollout's parameters
 def rollout_parameters(trial: int, object_name: str, y: np.ndarray, decoded: dict[str, float]) -> dict:
     """The JSON beside a rollout: the noise-free outputs y (floats round-trip exactly through JSON)
@@ -166,16 +187,6 @@ def rollout_parameters(trial: int, object_name: str, y: np.ndarray, decoded: dic
     return {"schema_version": SCHEMA_VERSION, "trial": int(trial), "object": str(object_name),
             "y": [float(v) for v in np.asarray(y, dtype=float)],
             "parameters": {k: float(v) for k, v in decoded.items()}}
-
-
-def replay_out(network, y: Sequence[float], steps: int, dt: float) -> np.ndarray:
-    """A rollout's CPG output out (steps, slots) from its recorded y: the run's own computation."""
-    return network.trajectory(np.asarray(y, dtype=float), steps=steps, dt=dt)
-
-
-def replay_q_des(network, hand, y: Sequence[float], steps: int, dt: float) -> np.ndarray:
-    """A rollout's desired angles q_des (steps, slots) from its recorded y."""
-    return hand.out_to_q_des(replay_out(network, y, steps, dt))
 
 
 # ---------------------------------------------------------------------- reading a run

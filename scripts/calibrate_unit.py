@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 
 from analysis import paper_values  # noqa: E402
 from cpg_lab.app.outputs import FIRST_HYDRA, RESULT  # noqa: E402
-from cpg_lab.sim.reward import REWARD_UNITS  # noqa: E402
+from cpg_lab.model.reward import REWARD_UNITS  # noqa: E402
 
 # The protocol's cells, as docs/calibration.md declares them.
 HANDS = ("icub", "dlr")

@@ -26,7 +26,7 @@ from cpg_lab import records  # noqa: E402
 from cpg_lab.app.outputs import CHECKPOINT, LEGACY_CHECKPOINT, RunFolder, parquet_bytes, to_plain  # noqa: E402
 from cpg_lab.cpg.network import CPGNetwork  # noqa: E402
 from cpg_lab.learners.base import build_learner  # noqa: E402
-from cpg_lab.sim.hand import DOF_SLOTS  # noqa: E402
+from cpg_lab.model.hand import DOF_SLOTS  # noqa: E402
 
 CURRICULUM_RNG_KEY = 0xB1EC7  # the object-draw generator's second seed word (cpg_lab/app/experiment.py)
 

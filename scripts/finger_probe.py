@@ -37,7 +37,7 @@ from cpg_lab.config.compose import compose_config  # noqa: E402  (the real compo
 
 from analysis.measures import finger_alternations  # noqa: E402
 from cpg_lab.sim.engines import make_simulation  # noqa: E402  (PyBullet or MuJoCo, as physics=NAME chooses)
-from cpg_lab.sim.hand import DOF_SLOTS  # noqa: E402
+from cpg_lab.model.hand import DOF_SLOTS  # noqa: E402
 
 INDEX, THUMB = ("FE_I", "AA_I"), ("FE_T", "ROT_T")
 NU = (0.5, 6.0)            # Hz: the learner's range of ν

@@ -25,6 +25,7 @@ sys.path.insert(0, str(ROOT))
 
 from analysis import size_law  # noqa: E402
 from cpg_lab.config.compose import compose_config  # noqa: E402
+from cpg_lab.model.objects import object_radius  # noqa: E402
 from cpg_lab.sim.engines import make_simulation  # noqa: E402
 
 _spec = importlib.util.spec_from_file_location("finger_probe", ROOT / "scripts" / "finger_probe.py")
@@ -52,7 +53,7 @@ def law_rows(rhythms: pd.DataFrame, overrides) -> pd.DataFrame:
         sim = make_simulation(cfg)
         try:
             t = np.arange(sim.steps) * float(cfg.controller.control_dt)
-            radius = size_law.object_radius({"size": cfg.object.size, "shape": cfg.object.shape})
+            radius = float(object_radius(cfg.object))
             mu = float(cfg.object.friction) * float(cfg.hand.friction)
             for _, r in cell.iterrows():
                 rec = sim.run_trial(sim.hand.out_to_q_des(finger_probe.outs({k: r[k] for k in RHYTHM}, t)))

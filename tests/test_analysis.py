@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import math
-import os
 import subprocess
 import sys
-import types
 from pathlib import Path
 
 import matplotlib
@@ -24,7 +22,6 @@ import synthetic_runs as syn  # noqa: E402
 
 import analysis  # noqa: E402
 from analysis import measures, paper_values, tables  # noqa: E402
-from analysis.animation import AnimationOptions, animate_rollout, frame_steps  # noqa: E402
 from analysis.figures import gates, rewards, rollouts  # noqa: E402
 from analysis.figures.final_reward import plot_final_reward_heatmap  # noqa: E402
 from analysis.selection import moving_average  # noqa: E402
@@ -470,9 +467,9 @@ def test_detail_figures_all_paper_none():
 def test_draw_all_paper_figures_only(small, tmp_path):
     r = analysis.load_runs(small, quiet=True)
     with pytest.raises(ValueError, match="details must be one of"):
-        analysis.draw_all(r, tmp_path / "bad", gif=False, details="paper-only", quiet=True)
+        analysis.draw_all(r, tmp_path / "bad", details="paper-only", quiet=True)
     assert not (tmp_path / "bad").exists()                          # refused before anything is written
-    done = analysis.draw_all(r, tmp_path / "p", window=5, gif=False, details="paper", formats=("png",), quiet=True)
+    done = analysis.draw_all(r, tmp_path / "p", window=5, details="paper", formats=("png",), quiet=True)
     rollout_figures = {n for n in done if n.startswith(("contacts", "fingertips", "joints", "gates"))}
     # DLR: the large sphere's Figs 11–13 and the small sphere's gates (17–18); the iCub's single run
     # (large cube, CPG-C) is none of the paper's objects: its first object, every kind but gates (no H)
@@ -492,7 +489,7 @@ def test_draw_all_paper_figures_only(small, tmp_path):
 @pytest.mark.slow
 def test_draw_all_writes_every_figure(small, tmp_path, capsys):
     r = analysis.load_runs(small, quiet=True)
-    done = analysis.draw_all(r, tmp_path / "figs", window=5, gif=False)
+    done = analysis.draw_all(r, tmp_path / "figs", window=5)
     names = set(done)
     assert {"final_reward_table", "final_reward_dlr", "final_reward_icub", "reward_curves_dlr",
             "reward_curves_icub", "contacts_dlr_sphere_small", "fingertips_dlr_sphere_large",
@@ -512,7 +509,7 @@ def test_draw_all_writes_every_figure(small, tmp_path, capsys):
 def test_cli_several_paths_into_out(small, tmp_path):
     out = tmp_path / "report"
     p = subprocess.run([sys.executable, "-m", "analysis", str(small / "dlr"), str(small / "single"),
-                        "--out", str(out), "--no-gif", "--no-details", "--window", "5",
+                        "--out", str(out), "--no-details", "--window", "5",
                         "--band", "minmax", "--formats", "png"],
                        cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
@@ -525,65 +522,15 @@ def test_cli_several_paths_into_out(small, tmp_path):
     assert not (small / "dlr" / "figures").exists()
 
 
-# --- animation --------------------------------------------------------------------------------
+# --- the run to watch (the replay draws it: tests/test_replay.py) ----------------------------------
 
-def test_gif_writer_keeps_frames_size_timing_and_palette_colours(tmp_path):
-    from PIL import Image
-
-    from analysis.animation import frame_palette
-    from analysis.video import write_gif
-    palette = frame_palette()
-    white, black, blue, red = palette[39], palette[0], palette[40], palette[41]   # greys, then the fingers'
-    frames = []
-    for k in range(7):
-        f = np.zeros((48, 64, 3), np.uint8) + white
-        f[:, : 8 * (k + 1)] = (black, blue, red)[k % 3]   # every frame distinct (PIL merges equal ones)
-        frames.append(f)
-    path = write_gif(iter(frames), tmp_path / "a.gif", fps=50, palette=palette)
-    with Image.open(path) as im:
-        assert im.n_frames == 7 and im.size == (64, 48) and im.info["duration"] == 20
-        for k in range(7):
-            im.seek(k)
-            np.testing.assert_array_equal(np.asarray(im.convert("RGB")), frames[k])   # no dithering
-
-
-def test_a_frame_is_at_least_640_by_480():
-    assert AnimationOptions(640, 480).problem() is None
-    assert "at least 640×480" in AnimationOptions(320, 240).problem()
-    assert AnimationOptions(stride=0).problem() and AnimationOptions(speed=0).problem()
-    assert list(frame_steps(10, 3)) == [0, 3, 6, 9] and len(frame_steps(300, 3)) == 100
-
-
-@pytest.mark.slow
-def test_gif_skipped_with_one_line(small, tmp_path, monkeypatch, capsys):
-    monkeypatch.setitem(sys.modules, "cpg_lab.sim.simulation", None)     # import fails
-    r = analysis.load_runs(small / "single", quiet=True)
-    assert animate_rollout(r, r.runs["run"].iloc[0], tmp_path / "a.gif") is None
-    out = capsys.readouterr().out.strip().splitlines()
-    assert len(out) == 1 and out[0].startswith("analysis: animation skipped: ModuleNotFoundError: import of cpg_lab.sim.simulation")
-    assert not (tmp_path / "a.gif").exists()
-    # and draw_all goes on without it
-    done = analysis.draw_all(r, tmp_path / "f", gif=True, details=False, quiet=True)
-    assert not any(name.startswith("animation") for name in done) and "reward_curves_icub" in done
-
-
-def test_gif_with_the_real_renderer(tmp_path):
-    from omegaconf import OmegaConf
-    from PIL import Image
-    from conftest import compose_config
-    cfg = compose_config(["hand=icub", "object=sphere_small"])
-    run = syn.write_run(tmp_path / "run", n_trials=20)
-    OmegaConf.save(cfg, run / ".hydra" / "config.yaml", resolve=False)
-    r = analysis.load_runs(run, quiet=True)
-    rid = r.runs["run"].iloc[0]
-    path = animate_rollout(r, rid, tmp_path / "real.gif", options=AnimationOptions(640, 480, stride=100))
-    with Image.open(path) as im:
-        assert im.n_frames == len(frame_steps(len(r.rollout(rid)), 100)) == 3 and im.size == (640, 480)
-
-
-def test_one_animated_run_per_hand(small):
+def test_one_run_to_watch_per_hand_named_with_its_replay_command(small, tmp_path, capsys):
     from analysis.report import _gif_run
     r = analysis.load_runs(small, quiet=True)
+    analysis.draw_all(r, tmp_path / "f", details=False, formats=("png",))
+    watch = [ln for ln in capsys.readouterr().out.splitlines() if "to watch" in ln]
+    assert len(watch) == 2 and all("python -m cpg_lab.replay " in ln for ln in watch)
+    assert str(small / "dlr") in watch[0] + watch[1] and not list((tmp_path / "f").glob("*.gif"))
     for hand in ("dlr", "icub"):
         run = _gif_run(r, hand)
         assert r.runs.set_index("run").loc[run, "hand"] == hand

@@ -350,7 +350,7 @@ def test_across_objects_figures_draw_their_data(cur_runs):
 
 @pytest.mark.slow
 def test_draw_all_hooks_across_objects_only_with_curriculum_runs(cur_runs, lr_runs, tmp_path):
-    done = analysis.draw_all(cur_runs, tmp_path / "a", window=3, gif=False, details=False,
+    done = analysis.draw_all(cur_runs, tmp_path / "a", window=3, details=False,
                              formats=("png",), quiet=True)
     assert {"across_objects_table", "across_objects_summary", "across_objects_icub",
             "across_objects_curves_icub"} <= set(done)
@@ -358,7 +358,7 @@ def test_draw_all_hooks_across_objects_only_with_curriculum_runs(cur_runs, lr_ru
     assert len(pd.read_csv(tmp_path / "a" / "across_objects.csv")) == 7
     assert "curriculum" not in set(done["reward_curves_icub"]["data"]["object"])
     assert "curriculum" not in set(done["final_reward_table"]["data"]["object"])
-    done = analysis.draw_all(lr_runs, tmp_path / "b", window=3, gif=False, details=False,
+    done = analysis.draw_all(lr_runs, tmp_path / "b", window=3, details=False,
                              formats=("png",), quiet=True)
     assert not any(n.startswith("across_objects") for n in done)
     assert {"learners_table", "learners_icub"} <= set(done)
@@ -399,8 +399,8 @@ def test_real_curriculum_run_against_a_real_per_object_run(tmp_path):
     d = ao.eval_curve_data(runs, "icub")
     assert sorted(d["trial"].unique()) == [0, 5, 11] and d["series"].nunique() == 10
     json.dumps(t.to_dict("records"), default=str)   # plain values
-    # its held-out object's rollout replays in that object's simulation (python -m analysis.replay)
-    from analysis.replay import replay
+    # its held-out object's rollout replays in that object's simulation (python -m cpg_lab.replay)
+    from cpg_lab.replay import replay
     rep = replay(tmp_path / "runs" / "across", object_name="cube_medium")
     assert rep.config.object.name == "cube_medium" and rep.rollout.trial == 11
     assert rep.q_des_equal and rep.matches
@@ -417,7 +417,7 @@ def test_rollout_figures_and_table5_come_per_engine(tmp_path):
                           rewards=np.full(20, level + seed), physics_cfg={"engine": engine})
     r = analysis.load_runs(tmp_path, quiet=True)
     engine_of = dict(zip(r.runs["run"], r.runs["engine"]))
-    done = analysis.draw_all(r, tmp_path / "fig", window=1, gif=False, details="paper", formats=("png",), quiet=True)
+    done = analysis.draw_all(r, tmp_path / "fig", window=1, details="paper", formats=("png",), quiet=True)
     for engine in ("pybullet", "mujoco"):
         for name in (f"contacts_dlr_sphere_large_{engine}", f"gates_dlr_sphere_small_{engine}"):
             assert {engine_of[x] for x in done[name]["data"]["run"]} == {engine}, name

@@ -11,7 +11,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from PIL import Image
 
 import analysis
 from conftest import ROOT
@@ -74,16 +73,11 @@ def test_draws_every_figure_from_real_outputs(smoke, tmp_path):
     assert len(rollout) == 60 and {"q_des.FE_I", "q.FE_I"} <= set(rollout.columns) and len(joints)
     gates = done["gates_icub_sphere_small"]["data"]
     assert set(gates["seed"]) == {0, 1}
-    gif = [f for v in done.values() for f in v["files"] if f.suffix == ".gif"]
-    assert [f.name for f in gif] == ["rollout_icub_cpg-H-object-sphere_small-seed-0.gif"]   # one per hand
-    assert list(done["animation_icub"]["data"]["run"]) == ["cpg=H,object=sphere_small,seed=0"]
-    with Image.open(gif[0]) as im:
-        assert im.n_frames == 20 and im.size == (800, 600)      # 60 steps, every 3rd
-        assert np.asarray(im.convert("RGB")).std() > 5  # a picture, not a blank frame
+    assert not [f for v in done.values() for f in v["files"] if f.suffix == ".gif"]   # the analysis draws none
 
 
 def test_cli_reports_the_interrupted_run(smoke, tmp_path):
-    res = subprocess.run([sys.executable, "-m", "analysis", str(smoke), "--out", str(tmp_path), "--no-gif"],
+    res = subprocess.run([sys.executable, "-m", "analysis", str(smoke), "--out", str(tmp_path)],
                          cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr[-2000:]
     assert "unfinished" in res.stdout and "seed=2" in res.stdout
@@ -132,7 +126,7 @@ def test_reference_copies_are_small_finished_and_read_like_runs(smoke, tmp_path)
             want = want.astype(np.float32) if want.dtype == np.float64 else want
             assert np.array_equal(copy[c].to_numpy(), want, equal_nan=want.dtype.kind == "f"), c
     assert len(orig) == 9
-    done = analysis.draw_all(runs, tmp_path / "fig", window=3, quiet=True, gif=False)
+    done = analysis.draw_all(runs, tmp_path / "fig", window=3, quiet=True)
     assert {"reward_curves_icub", "contacts_icub_sphere_small", "gates_icub_sphere_small"} <= set(done)
     size = lambda p: sum(f.stat().st_size for f in p.rglob("*") if f.is_file())
     assert size(ref) < size(smoke) / 2
@@ -227,5 +221,5 @@ def test_reference_copies_and_a_runs_own_trials_load_together(smoke, tmp_path):
     assert set(mixed.trials.groupby("run")["trials_in_row"].sum()) == {6}
     alone = pd.concat([analysis.load_runs(p, quiet=True).runs for p in (ref, smoke / "cpg=H,object=sphere_small,seed=0")])
     assert sorted(mixed.runs["final_reward"]) == pytest.approx(sorted(alone["final_reward"]))
-    done = analysis.draw_all(mixed, tmp_path / "fig", window=3, quiet=True, gif=False, details=False)
+    done = analysis.draw_all(mixed, tmp_path / "fig", window=3, quiet=True, details=False)
     assert "reward_curves_icub" in done

@@ -141,7 +141,7 @@ def ablation_runs(tmp_path_factory):
 
 @pytest.mark.slow
 def test_draw_all_writes_the_claims_per_ablation_level(ablation_runs, tmp_path):
-    done = analysis.draw_all(ablation_runs, tmp_path, window=1, gif=False, details=False, quiet=True)
+    done = analysis.draw_all(ablation_runs, tmp_path, window=1, details=False, quiet=True)
     c = done["claims"]["data"]
     assert set(c["hinge_damping"]) == {0.0, 1e-4}
     free = c[c["hinge_damping"] == 0.0].set_index("check")

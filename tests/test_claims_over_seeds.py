@@ -288,7 +288,7 @@ def test_two_engines_are_counted_apart_and_side_by_side(tmp_path):
 @pytest.mark.slow
 def test_draw_all_writes_the_claims_over_seeds(three_seeds, tmp_path):
     runs, c = three_seeds
-    done = analysis.draw_all(runs, tmp_path, window=1, gif=False, details=False, quiet=True)
+    done = analysis.draw_all(runs, tmp_path, window=1, details=False, quiet=True)
     assert {"claims_over_seeds", "claim_comparisons"} <= set(done)
     checks = pd.read_csv(tmp_path / "claims_over_seeds.csv")
     units = pd.read_csv(tmp_path / "claim_comparisons.csv")

@@ -15,7 +15,7 @@ from conftest import HANDS, OBJECTS, ROOT, compose_config
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.engines import ENGINES, make_simulation
-from cpg_lab.sim.objects import object_mass_and_inertia
+from cpg_lab.model.objects import object_mass_and_inertia
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -489,7 +489,7 @@ def test_a_mujoco_run_through_the_app_leaves_a_folder_the_analysis_draws(tmp_pat
     rollout = pd.read_parquet(folder / "rollouts" / "trial_000019.parquet")
     assert len(rollout) == STEPS and {"q.FE_I", "torque.ROT_T", "force.index", "object_angle"} <= set(rollout)
     out = tmp_path / "figures"
-    drawn = subprocess.run([sys.executable, "-m", "analysis", str(folder), "--out", str(out), "--no-gif"],
+    drawn = subprocess.run([sys.executable, "-m", "analysis", str(folder), "--out", str(out)],
                            cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert drawn.returncode == 0, drawn.stderr[-3000:]
     assert len(list(out.rglob("*.png"))) >= 3

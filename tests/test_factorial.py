@@ -274,7 +274,7 @@ def test_scale_labels_generic_for_other_values():
 
 @pytest.mark.slow
 def test_draw_all_writes_the_factorial(fact_runs, tmp_path):
-    done = analysis.draw_all(fact_runs, tmp_path, gif=False, details=False, quiet=True)
+    done = analysis.draw_all(fact_runs, tmp_path, details=False, quiet=True)
     assert {"factorial_table", "factorial_icub"} <= set(done)
     files = {f.name for f in done["factorial_table"]["files"] + done["factorial_icub"]["files"]}
     assert files == {"factorial.csv", "factorial.md", "factorial_icub.png", "factorial_icub.pdf"}
@@ -299,7 +299,7 @@ def test_draw_all_draws_no_factorial_for_an_ordinary_sweep(tmp_path):
         write_factorial_run(tmp_path / "ablation" / str(j), "sphere", "small", "H", 0, 1.0, opp, 3.0)
     r = analysis.load_runs(tmp_path, quiet=True)
     assert fx.factorial_hands(r) == []
-    done = analysis.draw_all(r, tmp_path / "figs", gif=False, details=False, quiet=True)
+    done = analysis.draw_all(r, tmp_path / "figs", details=False, quiet=True)
     assert not any(n.startswith("factorial") for n in done)
     assert not list((tmp_path / "figs").glob("factorial*"))
 

@@ -18,7 +18,7 @@ from conftest import HANDS, OBJECTS, ROOT, compose_config
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.sim.client import make_client
 from cpg_lab.sim.pybullet_engine import load_object
-from cpg_lab.sim.objects import (MAX_DAMPING_STEP, HingedObject, coulomb_speed, damped_speed, damping_step,
+from cpg_lab.model.objects import (MAX_DAMPING_STEP, HingedObject, coulomb_speed, damped_speed, damping_step,
                                  object_mass_and_inertia)
 
 OMEGA0 = 5.0  # rad/s: a flick's speed (free-hinge rollouts turn at 10–20 rad/s)

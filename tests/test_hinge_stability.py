@@ -1,5 +1,5 @@
 """analysis/hinge_stability.py: runs whose damped hinge the physics step cannot carry are judged by the check that
-refuses such a damping today (cpg_lab.sim.objects), from each run's own config, and are left out of the claims;
+refuses such a damping today (cpg_lab.model.objects), from each run's own config, and are left out of the claims;
 analysis/falls.py: the runs that fell, counted per experiment folder."""
 
 from __future__ import annotations
@@ -89,7 +89,7 @@ def test_the_invalid_runs_are_left_out_of_the_claims(damped_runs, tmp_path):
     assert sorted({(r.hand, r.object) for r in bad.itertuples()}) == [("dlr", "cube_small"), ("dlr", "sphere_large"),
                                                                       ("icub", "cube_small")]
     assert len(hs.valid_runs(damped_runs, stab).runs) == 48 - 18
-    done = analysis.draw_all(damped_runs, tmp_path, window=1, gif=False, details=False, quiet=True, formats=("png",))
+    done = analysis.draw_all(damped_runs, tmp_path, window=1, details=False, quiet=True, formats=("png",))
     assert len(pd.read_csv(tmp_path / "hinge_stability.csv")) == 24
     for table in tmp_path.glob("*.csv"):     # a split key that is also a table's own column is written once
         header = table.read_text().splitlines()[0].split(",")

@@ -1,7 +1,8 @@
 """The layers import downwards only (docs/architecture.md): every import of cpg_lab/ and analysis/ read
 with ast, those inside functions included, and no circle among their modules; the contract,
-cpg_lab/records.py, imports nothing of the run (cpg_lab.app) or the physics (cpg_lab.sim); the sim
-layer nothing of the app; and only the engine modules name an engine's package."""
+cpg_lab/records.py, imports nothing of the run, the model or the engines; the model nothing of the
+engines, the engines nothing of the app; the analysis nothing that simulates or runs (cpg_lab.sim,
+rollout, app, envs, replay, learners); and only the engine modules name an engine's package."""
 from __future__ import annotations
 
 import ast
@@ -93,9 +94,19 @@ def test_no_import_circle(graph, package):
     assert [c for c in cycles(edges) if c[0].split(".")[0] == package] == []
 
 
+PRODUCT = ("cpg_lab.app", "cpg_lab.envs", "cpg_lab.baselines", "cpg_lab.replay")   # above the trial
+
+
 @pytest.mark.parametrize("module, below", [
-    ("cpg_lab.records", ("cpg_lab.app", "cpg_lab.sim", "cpg_lab.learners", "cpg_lab.cpg")),
-    ("cpg_lab.sim", ("cpg_lab.app", "cpg_lab.learners", "cpg_lab.cpg", "analysis")),
+    ("cpg_lab.names", ("cpg_lab", "analysis")),
+    ("cpg_lab.records", (*PRODUCT, "cpg_lab.rollout", "cpg_lab.sim", "cpg_lab.model", "cpg_lab.learners",
+                         "cpg_lab.cpg", "analysis")),
+    ("cpg_lab.model", (*PRODUCT, "cpg_lab.rollout", "cpg_lab.sim", "cpg_lab.learners", "cpg_lab.cpg", "analysis")),
+    ("cpg_lab.sim", (*PRODUCT, "cpg_lab.rollout", "cpg_lab.learners", "cpg_lab.cpg", "analysis")),
+    ("cpg_lab.rollout", (*PRODUCT, "analysis")),
+    ("cpg_lab.replay", ("cpg_lab.app", "cpg_lab.envs", "cpg_lab.baselines", "cpg_lab.learners", "analysis")),
+    # the analysis reads records: it builds no simulation and runs nothing (docs/architecture.md)
+    ("analysis", (*PRODUCT, "cpg_lab.rollout", "cpg_lab.sim", "cpg_lab.learners")),
 ])
 def test_a_layer_imports_nothing_above_it(graph, module, below):
     mine = [m for m in graph if m == module or m.startswith(module + ".")]

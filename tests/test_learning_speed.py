@@ -140,7 +140,7 @@ def test_downsampled_copies_give_the_same_speeds(speed_dir, tmp_path):
 
 
 def test_draw_all_writes_the_learning_speed_tables(speed_runs, tmp_path):
-    done = analysis.draw_all(speed_runs, tmp_path / "figs", window=1, gif=False, details=False, quiet=True)
+    done = analysis.draw_all(speed_runs, tmp_path / "figs", window=1, details=False, quiet=True)
     assert {"learning_speed", "gate_mixtures"} <= set(done)
     md = (tmp_path / "figs" / "learning_speed.md").read_text()
     assert md.startswith("### iCub") and "CPG-H gate mixtures across seeds" in md
@@ -186,7 +186,7 @@ def test_a_run_that_learned_and_lost_it_is_listed_as_fallen(tmp_path):
         syn.write_run(tmp_path / "sweep" / str(job), "icub", "cube", "small", "C", seed, N,
                       rollout_trials=[], rewards=r)
     runs = analysis.load_runs(tmp_path / "sweep", quiet=True)
-    done = analysis.draw_all(runs, tmp_path / "figs", window=10, gif=False, details=False, quiet=True)
+    done = analysis.draw_all(runs, tmp_path / "figs", window=10, details=False, quiet=True)
     fallen = pd.read_csv(tmp_path / "figs" / "fallen_runs.csv")
     assert fallen["seed"].tolist() == [1] and done["fallen_runs"]["data"]["seed"].tolist() == [1]
     assert fallen["final_reward"].iloc[0] == 0.0

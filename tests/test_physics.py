@@ -13,7 +13,7 @@ import pytest
 from conftest import HANDS, OBJECTS, ROOT
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.sim.diverged import PhysicsDiverged
-from cpg_lab.sim.hand import DOF_SLOTS
+from cpg_lab.model.hand import DOF_SLOTS
 
 STEPS = 300
 T = np.arange(STEPS) * 0.01

@@ -13,6 +13,7 @@ from conftest import ROOT
 from cpg_lab import records
 from cpg_lab.app.code_version import code_version
 from cpg_lab.cpg.network import CPGNetwork
+from cpg_lab.rollout import act
 from cpg_lab.sim.engines import make_simulation
 
 pytestmark = pytest.mark.slow  # real runs of run.py / the physics: `pytest -m "not slow"` skips them
@@ -53,11 +54,10 @@ def test_a_rollout_replays_from_its_recorded_parameters_bit_for_bit(run_folder):
     sim = make_simulation(run.config)
     try:
         steps, dt = int(run.config.task.steps), records.control_step(run.config)
-        q_des = records.replay_q_des(net, sim.hand, rollout.y, steps, dt)
-        out = records.replay_out(net, rollout.y, steps, dt)
+        out, record = act(net, sim, rollout.y, steps, dt)
     finally:
         sim.close()
-    np.testing.assert_array_equal(q_des, frame[records.dof_columns("q_des")].to_numpy())
+    np.testing.assert_array_equal(record.q_des, frame[records.dof_columns("q_des")].to_numpy())
     np.testing.assert_array_equal(out, frame[records.dof_columns("out")].to_numpy())
     assert np.array_equal(frame[records.TIME].to_numpy(), np.arange(1, steps + 1) * dt)
 

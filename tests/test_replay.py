@@ -1,6 +1,6 @@
-"""python -m analysis.replay: a logged rollout re-simulated from its recorded parameters and held against
-its record, and its animation (docs/analysis.md, "Watching a rollout"), on a real smoke run; the camera,
-the window's keys and the bad input on their own."""
+"""python -m cpg_lab.replay: a logged rollout re-simulated from its recorded parameters and held against
+its record, and its animation (docs/replay.md), on a real smoke run; the camera, the GIF writer, the
+window's keys and the bad input on their own."""
 from __future__ import annotations
 
 import json
@@ -17,17 +17,19 @@ from PIL import Image
 
 import synthetic_runs as syn
 from conftest import ROOT
-from analysis.camera import FILL, View, camera_axes, frame_points
-from analysis.figures.timeline import PICTURE, TITLE
-from analysis.replay import ANGLE_TOLERANCE, FROM_PARAMETERS, replay
-from analysis.replay.viewer import Playback
+from cpg_lab.replay import ANGLE_TOLERANCE, FROM_PARAMETERS, replay
+from cpg_lab.replay.animation import AnimationOptions, animate_record, frame_palette, frame_steps
+from cpg_lab.replay.camera import FILL, View, camera_axes, frame_points
+from cpg_lab.replay.timeline import PICTURE, TITLE
+from cpg_lab.replay.video import write_gif
+from cpg_lab.replay.viewer import Playback
 from cpg_lab import records
 
 RUN = "cpg=H,object=sphere_small,seed=0"  # of the smoke sweep: trials 0 and 5 rolled out, 60 steps
 
 
 def replay_cli(*args):
-    return subprocess.run([sys.executable, "-m", "analysis.replay", *map(str, args)], cwd=ROOT,
+    return subprocess.run([sys.executable, "-m", "cpg_lab.replay", *map(str, args)], cwd=ROOT,
                           capture_output=True, text=True, timeout=300)
 
 
@@ -116,7 +118,7 @@ def test_the_same_rollout_draws_the_same_bytes(smoke, tmp_path):
 
 DRIVER = """
 import sys
-from analysis.replay import __main__ as cli, viewer
+from cpg_lab.replay import __main__ as cli, viewer
 keys = iter([["pause"], ["next"], ["next"], ["back"], ["pause"], [], [], ["quit"]])
 shown = []
 viewer.pressed_keys = lambda client: next(keys)
@@ -146,7 +148,7 @@ def test_the_window_plays_and_obeys_its_keys_on_a_virtual_display(smoke, tmp_pat
 
 def replay_main(capsys, *args):
     """The command in this process (fast): its exit code and output, as replay_cli gives them."""
-    from analysis.replay.__main__ import main
+    from cpg_lab.replay.__main__ import main
     try:
         code = main([str(a) for a in args])
     except SystemExit as stop:
@@ -222,3 +224,58 @@ def test_playback_keys():
     assert p.position == 0 and not p.quit
     p.press("quit")
     assert p.quit
+
+
+# --- the animation on its own -------------------------------------------------------------------
+
+def test_gif_writer_keeps_frames_size_timing_and_palette_colours(tmp_path):
+    palette = frame_palette()
+    white, black, blue, red = palette[39], palette[0], palette[40], palette[41]   # greys, then the fingers'
+    frames = []
+    for k in range(7):
+        f = np.zeros((48, 64, 3), np.uint8) + white
+        f[:, : 8 * (k + 1)] = (black, blue, red)[k % 3]   # every frame distinct (PIL merges equal ones)
+        frames.append(f)
+    path = write_gif(iter(frames), tmp_path / "a.gif", fps=50, palette=palette)
+    with Image.open(path) as im:
+        assert im.n_frames == 7 and im.size == (64, 48) and im.info["duration"] == 20
+        for k in range(7):
+            im.seek(k)
+            np.testing.assert_array_equal(np.asarray(im.convert("RGB")), frames[k])   # no dithering
+
+
+def test_a_frame_is_at_least_640_by_480():
+    assert AnimationOptions(640, 480).problem() is None
+    assert "at least 640×480" in AnimationOptions(320, 240).problem()
+    assert AnimationOptions(stride=0).problem() and AnimationOptions(speed=0).problem()
+    assert list(frame_steps(10, 3)) == [0, 3, 6, 9] and len(frame_steps(300, 3)) == 100
+
+
+def synthetic_rollout(tmp_path):
+    """A composed iCub config and a synthetic run's last rollout record (tests/synthetic_runs.py)."""
+    from omegaconf import OmegaConf
+    from conftest import compose_config
+    cfg = compose_config(["hand=icub", "object=sphere_small"])
+    run = syn.write_run(tmp_path / "run", n_trials=20)
+    OmegaConf.save(cfg, run / ".hydra" / "config.yaml", resolve=False)
+    return cfg, records.read_run(run).rollouts[-1]
+
+
+@pytest.mark.slow
+def test_an_animation_that_cannot_be_drawn_is_skipped_with_one_line(tmp_path, monkeypatch, capsys):
+    cfg, rollout = synthetic_rollout(tmp_path)
+    monkeypatch.setitem(sys.modules, "cpg_lab.sim.simulation", None)     # import fails
+    assert animate_record(cfg, rollout.frame(), tmp_path / "a.gif", "run", rollout.trial) is None
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 1 and out[0].startswith("replay: animation skipped: ModuleNotFoundError: import of cpg_lab.sim.simulation")
+    assert not (tmp_path / "a.gif").exists()
+    assert animate_record(cfg, None, tmp_path / "a.gif", "run", 0, quiet=True) is None
+
+
+def test_gif_with_the_real_renderer(tmp_path):
+    cfg, rollout = synthetic_rollout(tmp_path)
+    frame = rollout.frame()
+    path = animate_record(cfg, frame, tmp_path / "real.gif", "run", rollout.trial,
+                          AnimationOptions(640, 480, stride=100), quiet=True)
+    with Image.open(path) as im:
+        assert im.n_frames == len(frame_steps(len(frame), 100)) == 3 and im.size == (640, 480)

@@ -11,7 +11,7 @@ import pytest
 
 from conftest import ROOT, compose_config
 from cpg_lab.app.experiment import Experiment
-from cpg_lab.sim.reward import REWARD_UNITS
+from cpg_lab.model.reward import REWARD_UNITS
 
 pytestmark = pytest.mark.slow  # real runs of run.py / the physics: `pytest -m "not slow"` skips them
 

@@ -42,9 +42,15 @@ def test_a_mujoco_run_and_its_analysis_without_pybullet(tmp_path):
     drawn = python(["-m", "analysis", folder, "--out", tmp_path / "figures"], ROOT, env)
     assert drawn.returncode == 0, drawn.stderr[-3000:]
     assert list((tmp_path / "figures").rglob("*.png"))
-    # the animation is the one part that draws through PyBullet's renderer: skipped, in one line that says so
-    skipped = [line for line in drawn.stdout.splitlines() if "animation skipped" in line]
-    assert len(skipped) == 1 and "PyBullet's renderer, which is not installed" in skipped[0], drawn.stdout
+    # the analysis builds no simulation: it names the run to watch, which the replay re-simulates on MuJoCo,
+    # checks, and then cannot draw (MuJoCo's picture is PyBullet's renderer): one line that says so
+    [watch] = [line for line in drawn.stdout.splitlines() if "to watch" in line]
+    assert watch.endswith(str(folder)) or str(folder) in watch, watch
+    replayed = python(["-m", "cpg_lab.replay", folder], ROOT, env)
+    assert replayed.returncode == 2 and "Traceback" not in replayed.stderr, replayed.stderr[-3000:]
+    assert "q_des bit for bit" in replayed.stdout and ": matches" in replayed.stdout, replayed.stdout
+    last = replayed.stderr.strip().splitlines()
+    assert len(last) == 1 and "nothing drawn" in last[0] and "PyBullet's renderer, which is not installed" in last[0]
 
 
 @pytest.mark.slow
@@ -56,3 +62,12 @@ def test_mujoco_missing_is_one_line_naming_the_extra(tmp_path):
     assert last.startswith("error: physics=mujoco: MuJoCo is not installed") and 'pip install -e ".[mujoco]"' in last
     ran = python([ROOT / "run.py", "trials=2", "task.steps=30", "progress=none"], tmp_path, env)  # PyBullet's runs on
     assert ran.returncode == 0, ran.stderr[-3000:]
+    # a MuJoCo run folder given to the replay where MuJoCo is missing: one line naming the extra, exit 2
+    made = python([ROOT / "run.py", "physics=mujoco", "trials=2", "task.steps=30", "progress=none",
+                   "paths.output_dir=mj"], tmp_path, {**os.environ, "PYTHONPATH": str(ROOT)})
+    assert made.returncode == 0, made.stderr[-3000:]
+    [folder] = [p.parent for p in (tmp_path / "mj").rglob("result.json")]
+    replayed = python(["-m", "cpg_lab.replay", folder], ROOT, env)
+    assert replayed.returncode == 2 and "Traceback" not in replayed.stderr, replayed.stderr[-3000:]
+    [line] = replayed.stderr.strip().splitlines()
+    assert "MuJoCo is not installed" in line and 'pip install -e ".[mujoco]"' in line, line

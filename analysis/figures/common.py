@@ -15,6 +15,8 @@ if "MPLBACKEND" not in os.environ and "ipykernel" not in sys.modules:
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from cpg_lab.names import FINGER_COLOURS  # noqa: E402,F401 - the animation's too
+
 from ..keys import cpg_key  # noqa: E402
 from ..selection import (DETAIL_KINDS, DETAILS, HAND_LABELS, band_over_seeds, cpg_label, cpgs_of,  # noqa: E402,F401
                          detail_figures, details_level, hand_label, hand_order, moving_average,
@@ -22,7 +24,6 @@ from ..selection import (DETAIL_KINDS, DETAILS, HAND_LABELS, band_over_seeds, cp
 
 CPG_COLOURS = {"S": "tab:green", "M": "tab:orange", "C": "tab:blue", "H": "tab:red"}
 GATE_COLOURS = {"C": "tab:blue", "M": "tab:orange", "S": "tab:green"}
-FINGER_COLOURS = {"index": "tab:blue", "thumb": "tab:red"}
 def cpg_colour(name) -> str:
     k = cpg_key(name)
     if k in CPG_COLOURS:

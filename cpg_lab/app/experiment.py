@@ -10,7 +10,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from cpg_lab import records
@@ -20,6 +19,7 @@ from cpg_lab.app.lock import RunLock
 from cpg_lab.app.outputs import RunFolder, atomic_write_bytes
 from cpg_lab.app.stops import RunStopped, StopSignals, signal_name
 from cpg_lab.app.trials import Trials
+from cpg_lab.config.compose import config_on_object
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.config.schema import check_keys, typed_learner
 from cpg_lab.config.upgrade import upgraded
@@ -27,9 +27,10 @@ from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.base import build_learner
 from cpg_lab.learners.input_code import input_code
 from cpg_lab.records import DOF_SLOTS
+from cpg_lab.rollout import act, rollout_columns
 from cpg_lab.sim.engine import closed_on_failure
 from cpg_lab.sim.diverged import PhysicsDiverged
-from cpg_lab.sim.objects import validate_object
+from cpg_lab.model.objects import validate_object
 from cpg_lab.sim.engines import make_simulation
 
 log = logging.getLogger("cpg_lab")
@@ -101,22 +102,6 @@ def prepare_config(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
-def config_on_object(cfg: DictConfig, obj) -> DictConfig:
-    """The run's config with one of its curriculum's objects (`obj`, its node) in place of cfg.object:
-    what that object's simulation is built from."""
-    one = cfg.copy()
-    # resolved first: its values may name the run's object (the hinge, conf/experiment/across_objects.yaml)
-    one.object = OmegaConf.merge(one.object, OmegaConf.to_container(obj, resolve=True))
-    return one
-
-
-def act(network: CPGNetwork, sim, y: np.ndarray, steps: int, dt: float, sensing: str = "full"):
-    """One trial from the learner's y: the CPG's trajectory (Eqs 3, 9-12), q_des, the trial's record.
-    -> (out, record)."""
-    out = network.trajectory(y, steps=steps, dt=dt)
-    return out, sim.run_trial(sim.hand.out_to_q_des(out), sensing=sensing)
-
-
 class Experiment:
     """The pieces of one run, composed: a simulation and an input code per object, the CPG network,
     the learner. A run trains on one object (cfg.object) unless `curriculum.objects` names several:
@@ -182,10 +167,7 @@ class Experiment:
         and the greedy proposal y that made it."""
         y = self.learner.greedy(self.codes[name])
         out, record = self.act(name, y)
-        cols = {records.STEP: np.arange(self.steps), records.TIME: np.arange(1, self.steps + 1) * self.dt}
-        cols.update({records.dof_column("out", s): out[:, i] for i, s in enumerate(DOF_SLOTS)})
-        cols.update(record.columns())
-        return self.sims[name].reward(record), cols, y
+        return self.sims[name].reward(record), rollout_columns(out, record, self.steps, self.dt), y
 
     def evaluate(self, trial: int, row: dict, folder: RunFolder | None) -> dict[str, float]:
         """Noise-free rewards on every object into the row; with a folder, each rollout written with

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import io
 import json
-import os
 import shutil
 import tempfile
 from pathlib import Path
@@ -26,6 +25,7 @@ import pandas as pd
 
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.records import FIRST_HYDRA, HYDRA, RESULT, ROLLOUTS, TRIALS  # noqa: F401 - the folder's files, named in the contract
+from cpg_lab.records import atomic_write_bytes  # noqa: F401 - the run writes as its copies are written
 
 IDENTITY = "identity.yaml"  # in run_config/: the resolved config that decides the run's numbers
 CHECKPOINT = "checkpoint.npz"
@@ -34,22 +34,6 @@ CONVERTER = "scripts/convert_checkpoint.py"
 CHECKPOINT_FORMAT = "cpg_lab checkpoint"
 CHECKPOINT_VERSION = 2
 FAILED = "failed.txt"  # the one-line error of a run that stopped (physics diverged); gone once it finishes
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write to a temporary file in the same folder, then rename: readers never see half a file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def parquet_bytes(frame: pd.DataFrame) -> bytes:

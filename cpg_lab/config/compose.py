@@ -150,3 +150,12 @@ def _refuse(key: str, overrides: list[str]) -> None:
     if cfg is not None:
         check_keys(cfg)
     raise ConfigError(f"{key}: no such key; fix its spelling")
+
+
+def config_on_object(cfg: DictConfig, obj) -> DictConfig:
+    """The run's config with one of its curriculum's objects (`obj`, its node) in place of cfg.object:
+    what that object's simulation is built from."""
+    one = cfg.copy()
+    # resolved first: its values may name the run's object (the hinge, conf/experiment/across_objects.yaml)
+    one.object = OmegaConf.merge(one.object, OmegaConf.to_container(obj, resolve=True))
+    return one

@@ -85,7 +85,7 @@ class ObjectConfig:
 
 @dataclass
 class ControllerConfig:
-    """The PD law of Eq 13 (cpg_lab/sim/controller.py), the one controller."""
+    """The PD law of Eq 13 (cpg_lab/model/controller.py), the one controller."""
     control_dt: float = 0.01  # s, one step of the CPG trajectory (the paper's integration step)
     gain_scale: float = 1e-3  # the paper's Kp, Kd read as N·mm/rad (docs/physics.md)
     armature_factor: float = 100.0  # link inertia × this: a reflected motor inertia (docs/physics.md)

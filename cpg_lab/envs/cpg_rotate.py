@@ -11,13 +11,14 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from cpg_lab.app.experiment import act, prepare_config
+from cpg_lab.app.experiment import prepare_config
 from cpg_lab.config.compose import check_command_keys, compose_config
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.config.schema import typed_learner
 from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.input_code import input_code
 from cpg_lab.records import DOF_SLOTS, ROTATION
+from cpg_lab.rollout import act
 from cpg_lab.sim.engines import make_simulation
 
 

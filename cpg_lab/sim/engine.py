@@ -1,5 +1,5 @@
 """What a physics engine does for a trial, and nothing more (docs/architecture.md, "Physics"): built
-from a Scene (cpg_lab/sim/scene.py), it resets to the start state, runs one control period towards a
+from a Scene (cpg_lab/model/scene.py), it resets to the start state, runs one control period towards a
 row of q_des and returns what it sensed, closes, and may draw a picture. The trial runner
 (cpg_lab/sim/simulation.py) does the rest, once for every engine.
 
@@ -16,7 +16,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from cpg_lab.sim.picture import Picture
-    from cpg_lab.sim.scene import Scene
+    from cpg_lab.model.scene import Scene
 
 SENSING = ("full", "learning")  # what a trial reads besides the law's joints (Engine.reset)
 

@@ -1,7 +1,7 @@
 """The physics engines behind one protocol (cpg_lab/sim/engine.py, docs/architecture.md), chosen by
 `physics.engine`, and the trial runner above them (cpg_lab/sim/simulation.py).
 
-Both are built from the same Scene (cpg_lab/sim/scene.py: conf/hand, conf/object, conf/controller);
+Both are built from the same Scene (cpg_lab/model/scene.py: conf/hand, conf/object, conf/controller);
 each engine's own values live in its conf/physics/ file. A value of the other engine's is refused in
 one line, so a run never silently ignores a setting. An engine's module is imported only when it is
 chosen: a MuJoCo run needs no PyBullet, a PyBullet run no MuJoCo.
@@ -53,7 +53,10 @@ def make_engine(cfg, gui: bool = False):
         except ImportError as err:
             raise ConfigError(f"physics=mujoco: MuJoCo is not installed ({err}): pip install -e \".[mujoco]\"") from None
         return MujocoEngine.of(cfg, gui=gui)
-    from cpg_lab.sim.pybullet_engine import PyBulletEngine
+    try:
+        from cpg_lab.sim.pybullet_engine import PyBulletEngine
+    except ImportError as err:
+        raise ConfigError(f"physics=pybullet: PyBullet is not installed ({err}): pip install pybullet") from None
     return PyBulletEngine.of(cfg, gui=gui)
 
 

@@ -1,6 +1,6 @@
 """The scene on MuJoCo (docs/physics.md, "MuJoCo"): the same hand (the very URDF model of
-cpg_lab/sim/hand.py), object and PD law as on PyBullet, read from the same Scene
-(cpg_lab/sim/scene.py); nothing of PyBullet is needed to run it. Its own settings are the `physics`
+cpg_lab/model/hand.py), object and PD law as on PyBullet, read from the same Scene
+(cpg_lab/model/scene.py); nothing of PyBullet is needed to run it. Its own settings are the `physics`
 node (conf/physics/mujoco.yaml).
 
 Eq 13 becomes one position actuator per DOF, force = Kp (q_des − q) − Kd q̇ (the controller's gain
@@ -27,8 +27,8 @@ from cpg_lab import exact
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.records import FINGERS
 from cpg_lab.sim.engine import PictureUnavailable, Readout, closed_on_failure
-from cpg_lab.sim.objects import validate_object
-from cpg_lab.sim.scene import Scene
+from cpg_lab.model.objects import validate_object
+from cpg_lab.model.scene import Scene
 
 # Collision bits: the hand touches the object (and a test's walls), never itself (as on PyBullet).
 HAND_BITS = dict(contype=1, conaffinity=2)

@@ -18,10 +18,10 @@ import numpy as np
 
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.sim.client import make_client
-from cpg_lab.sim.controller import pd_torque
+from cpg_lab.model.controller import pd_torque
 from cpg_lab.sim.engine import Readout, closed_on_failure
-from cpg_lab.sim.objects import HingedObject, validate_hinge
-from cpg_lab.sim.scene import Scene
+from cpg_lab.model.objects import HingedObject, validate_hinge
+from cpg_lab.model.scene import Scene
 
 HOLD_FORCE = 50.0  # N·m: the position motors that keep uncontrolled joints still (a constraint, not our PD)
 GEAR_ERP = 0.2  # pulls a coupled joint back to ratio × its driver (without it the gear drifts under load)
@@ -63,7 +63,7 @@ def _visual(client, shape: dict, s: float, h: float) -> int:
     """The shape in sand, crossed by two thin bands through the hinge axis — dark in the plane of its
     angle 0, white a quarter turn on — that stand just proud of its surface, so that a picture from
     any side shows it turning. Visual only: the collision shape is `shape`."""
-    from cpg_lab.sim.objects import ANGLE_ZERO_RGBA, OBJECT_RGBA, QUARTER_TURN_RGBA
+    from cpg_lab.model.objects import ANGLE_ZERO_RGBA, OBJECT_RGBA, QUARTER_TURN_RGBA
 
     def part(kind, radius=0.0, length=0.0, half=(0.0, 0.0, 0.0), turn=(0.0, 0.0, 0.0, 1.0)):
         return dict(shapeType=kind, radius=radius, length=length, halfExtents=list(half), orientation=list(turn))

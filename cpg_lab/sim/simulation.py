@@ -12,7 +12,7 @@ from cpg_lab.records import (CONTACT_STATES, DOF_SLOTS, FINGERS, contact_column,
                              force_column, tip_column)
 from cpg_lab.sim.diverged import PhysicsDiverged
 from cpg_lab.sim.engine import SENSING, Engine, closed_on_failure
-from cpg_lab.sim.reward import reward_divisor, reward_of_rotation
+from cpg_lab.model.reward import reward_divisor, reward_of_rotation
 
 
 @dataclass

@@ -1,4 +1,4 @@
-"""The still part of an animation frame (analysis/animation.py), drawn once by matplotlib: the title,
+"""The still part of an animation frame (cpg_lab/replay/animation.py), drawn once by matplotlib: the title,
 the place of the picture, and under it the rollout's contact timeline and object angle, with where the
 cursor of a moment goes on them."""
 
@@ -8,9 +8,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cpg_lab.records import FINGERS
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
-from .common import FINGER_COLOURS, plt
+from cpg_lab.names import FINGER_COLOURS
+from cpg_lab.records import FINGERS
 
 # Heights as shares of the frame, top to bottom (the rest are margins and the time axis's labels).
 TITLE, PICTURE, CONTACTS, ANGLE = 0.085, 0.60, 0.075, 0.15
@@ -59,7 +61,8 @@ def draw_layout(t: np.ndarray, contact: np.ndarray, angle: np.ndarray, title: st
     object's angle (rad)."""
     t, contact, angle = (np.asarray(a) for a in (t, contact, angle))
     dpi = 100
-    fig = plt.figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)  # on its own canvas: no pyplot, no backend
+    FigureCanvasAgg(fig)
     fig.patch.set_facecolor("white")
     fig.text(0.012, 1 - 0.012, title, ha="left", va="top", fontsize=11, weight="bold")
     fig.text(0.012, 1 - 0.012 - 0.045, subtitle, ha="left", va="top", fontsize=9)
@@ -91,5 +94,4 @@ def draw_layout(t: np.ndarray, contact: np.ndarray, angle: np.ndarray, title: st
                     picture=(0, int(round(TITLE * height)), width, int(round((TITLE + PICTURE) * height))),
                     cursor_top=int(round(height - box_c.y1)), cursor_bottom=int(round(height - box_a.y0)),
                     x_of_time=_pixel_map(ax_a, height, True), y_of_angle=_pixel_map(ax_a, height, False))
-    plt.close(fig)
     return layout

@@ -17,10 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from cpg_lab.records import control_step
-from cpg_lab.sim.objects import ANGLE_ZERO_RGBA, QUARTER_TURN_RGBA, object_radius
+from cpg_lab.model.objects import ANGLE_ZERO_RGBA, QUARTER_TURN_RGBA, object_radius
 
-from ..animation import AnimationOptions, RolloutStates, frame_steps
-from ..camera import object_extent, rollout_camera
+from .animation import AnimationOptions, RolloutStates, frame_steps
+from .camera import object_extent, rollout_camera
 
 
 

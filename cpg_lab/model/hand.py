@@ -1,5 +1,5 @@
 """A hand as plain data, read from its config and URDF alone (no engine): the model an engine loads
-(cpg_lab/sim/urdf_model.py), its four controlled DOFs, couplings, held joints, start pose and the
+(cpg_lab/model/urdf_model.py), its four controlled DOFs, couplings, held joints, start pose and the
 links that count as each finger. Joints and links are named as in the URDF; each engine finds its own
 indices for them."""
 from __future__ import annotations
@@ -13,7 +13,7 @@ import numpy as np
 
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.records import DOF_SLOTS, FINGERS
-from cpg_lab.sim.urdf_model import capsule_shapes, freeze_joints, scaled_urdf
+from cpg_lab.model.urdf_model import capsule_shapes, freeze_joints, scaled_urdf
 
 HELD_AS = ("fixed", "motor")  # a held joint: frozen into a fixed joint of the model, or held by a position motor
 COLLISION_SHAPES = ("capsule", "cylinder_sphere")

@@ -1,12 +1,12 @@
-"""The animation of a rollout (docs/analysis.md, "Watching a rollout"): the hand and the object in each
-recorded state, seen from the side the hand's fingers touch the object on (analysis/camera.py), a
+"""The animation of a rollout (docs/replay.md): the hand and the object in each
+recorded state, seen from the side the hand's fingers touch the object on (camera.py), a
 finger in its contact colour while it touches (cpg_lab/sim/picture.py), over the rollout's contact
-timeline and object angle with a cursor at the moment shown (analysis/figures/timeline.py), and the
+timeline and object angle with a cursor at the moment shown (timeline.py), and the
 run's name, the trial and its reward above.
 
 The picture is drawn from the record (each DOF's angle, the object's angle, the contact state), by the
-simulation the run's engine builds (cpg_lab/sim/engines.py). `animate_rollout` (used by
-``python -m analysis``) skips with one printed line where the physics cannot be built or draw.
+simulation the run's engine builds (cpg_lab/sim/engines.py). `animate_record` (the notebook's) skips
+with one printed line where the physics cannot be built or draw.
 """
 
 from __future__ import annotations
@@ -20,14 +20,13 @@ from typing import Iterator
 import numpy as np
 
 from cpg_lab.records import CONTACT, DOF_SLOTS, FINGERS, OBJECT_ANGLE, TIME, control_step, dof_column
-from cpg_lab.sim.objects import ANGLE_ZERO_RGBA, OBJECT_RGBA, QUARTER_TURN_RGBA
+from cpg_lab.model.objects import ANGLE_ZERO_RGBA, OBJECT_RGBA, QUARTER_TURN_RGBA
 from cpg_lab.sim.picture import BASE_RGBA, CONTACT_RGBA, FINGER_RGBA, touching
 
+from cpg_lab.names import FINGER_COLOURS, cpg_label, hand_label
+
 from .camera import rollout_camera
-from .figures.common import FINGER_COLOURS
-from .figures.timeline import draw_layout
-from .loading import Runs
-from .selection import cpg_label, hand_label
+from .timeline import draw_layout
 from .video import write_animation
 
 MIN_SIZE = (640, 480)
@@ -38,7 +37,7 @@ CURSOR = (30, 30, 30)
 @dataclass(frozen=True)
 class AnimationOptions:
     """Frame size (px), every `stride`-th control step a frame, played at `speed` × real time; the
-    camera of the hand's view (analysis/camera.py), with `yaw`, `pitch` (degrees) and `distance` (m)
+    camera of the hand's view (camera.py), with `yaw`, `pitch` (degrees) and `distance` (m)
     in its place where given."""
     width: int = 800
     height: int = 600
@@ -162,7 +161,7 @@ def animation_frames(sim, cfg, rollout, run_name: str, trial: int, options: Anim
 
 def render_rollout(cfg, rollout, out_path, run_name: str, trial: int,
                    options: AnimationOptions = AnimationOptions()) -> Path:
-    """Writes the animation (GIF or MP4, by the suffix: analysis/video.py) of a rollout of a run made
+    """Writes the animation (GIF or MP4, by the suffix: video.py) of a rollout of a run made
     with `cfg`, in a simulation the run's engine builds."""
     from cpg_lab.sim.engines import make_simulation
     problem = options.problem()
@@ -176,24 +175,22 @@ def render_rollout(cfg, rollout, out_path, run_name: str, trial: int,
         sim.close()
 
 
-def animate_rollout(runs: Runs, run: str, out_path, trial: int | None = None,
-                    options: AnimationOptions = AnimationOptions(), quiet: bool = False) -> Path | None:
-    """The animation of one of the loaded runs' rollouts (its last where `trial` is None) into
-    `out_path`; None, with one printed line saying why, where it cannot be drawn."""
+def animate_record(cfg, rollout, out_path, run_name: str, trial: int,
+                   options: AnimationOptions = AnimationOptions(), quiet: bool = False) -> Path | None:
+    """render_rollout for a notebook or a script going over many runs: None, with one printed line
+    saying why, where the rollout cannot be drawn (no rollout, the engine missing or failing to draw)."""
     def skip(why):
         if not quiet:
-            print(f"analysis: animation skipped: {' '.join(str(why).split())}")
+            print(f"replay: animation skipped: {' '.join(str(why).split())}")
         return None
 
-    rollout = runs.rollout(run, trial)
     if rollout is None or not len(rollout):
-        return skip(f"run {run} has no rollout" + ("" if trial is None else f" of trial {trial}"))
-    trial = int(rollout["rollout_trial"].iloc[0]) if "rollout_trial" in rollout.columns else trial
+        return skip(f"run {run_name} has no rollout")
     t0 = time.perf_counter()
     try:
-        path = render_rollout(runs.config(run), rollout, out_path, run, trial, options)
-    except Exception as e:  # noqa: BLE001 - the physics missing or failing to draw: the rest of the analysis goes on
+        path = render_rollout(cfg, rollout, out_path, run_name, trial, options)
+    except Exception as e:  # noqa: BLE001 - the physics missing or failing to draw: the caller goes on
         return skip(f"{type(e).__name__}: {e}")
     if not quiet:
-        print(f"analysis: animated {run}, trial {trial} ({time.perf_counter() - t0:.1f} s)")
+        print(f"replay: animated {run_name}, trial {trial} ({time.perf_counter() - t0:.1f} s)")
     return path

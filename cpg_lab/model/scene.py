@@ -10,8 +10,8 @@ from typing import Any
 import numpy as np
 
 from cpg_lab.config.errors import ConfigError
-from cpg_lab.sim.hand import Hand
-from cpg_lab.sim.objects import HingedObject, object_radius
+from cpg_lab.model.hand import Hand
+from cpg_lab.model.objects import HingedObject, object_radius
 
 
 @dataclass(frozen=True)

@@ -21,8 +21,8 @@ class View:
     fov: float = 35.0
 
 
-# From the side the fingertips touch the object on in the hands' learned rollouts (docs/analysis.md,
-# "Watching a rollout"): the iCub's under the object towards its fingertips, the DLR/HIT II's beside it.
+# From the side the fingertips touch the object on in the hands' learned rollouts (docs/replay.md,
+# "Camera"): the iCub's under the object towards its fingertips, the DLR/HIT II's beside it.
 HAND_VIEWS = {"icub": View(yaw=200.0, pitch=-10.0), "dlr": View(yaw=90.0, pitch=-10.0)}
 OTHER_HANDS = View(yaw=180.0, pitch=-15.0)
 FILL = 0.85  # the share of the picture's half width and half height the framed points may take

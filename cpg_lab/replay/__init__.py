@@ -1,7 +1,8 @@
 """Replaying a logged rollout: the run's simulation (built by its engine, cpg_lab/sim/engines.py) re-run
-from the noise-free parameters recorded beside the rollout (cpg_lab/records.py), and the result held
-against the record: q_des bit for bit (at the precision the record keeps), the object's angle within
-ANGLE_TOLERANCE at every step. Command line: ``python -m analysis.replay`` (docs/analysis.md).
+from the noise-free parameters recorded beside the rollout (cpg_lab/records.py) through the run's own
+pipeline (cpg_lab/rollout.py), and the result held against the record: out and q_des bit for bit (at
+the precision the record keeps), the object's angle within ANGLE_TOLERANCE at every step. Command
+line: ``python -m cpg_lab.replay`` (docs/replay.md).
 
 A rollout of a run made before parameters were recorded is re-simulated from its recorded q_des,
 and says so.
@@ -17,6 +18,9 @@ import numpy as np
 import pandas as pd
 
 from cpg_lab import records
+from cpg_lab.config.compose import config_on_object
+from cpg_lab.config.errors import ConfigError
+from cpg_lab.rollout import act, rollout_columns
 
 # rad: a replay on the machine that made the run matches exactly; this allows a record's float32 copy
 # (analysis/downsample.py: 6e-8 relative, ~1e-5 rad at 200 rad) and is still far below what a picture
@@ -63,7 +67,6 @@ def simulation_config(run: records.RunRecord, rollout: records.Rollout):
     """The config of the simulation the rollout ran in (a curriculum run's: on the rollout's object)."""
     if rollout.object is None:
         return run.config
-    from cpg_lab.app.experiment import config_on_object
     return config_on_object(run.config, run.config.curriculum.objects[rollout.object])
 
 
@@ -80,10 +83,16 @@ class Replay:
 
     @property
     def q_des_equal(self) -> bool:
-        """The replay's q_des equal to the record's, bit for bit at the record's own precision."""
-        cols = records.dof_columns("q_des")
-        logged = self.record[cols].to_numpy()
-        return bool(np.array_equal(self.replayed[cols].to_numpy().astype(logged.dtype), logged))
+        """The replay's out (where both hold it) and q_des equal to the record's, bit for bit at the
+        record's own precision."""
+        for quantity in ("out", "q_des"):
+            cols = records.dof_columns(quantity)
+            if quantity == "out" and not all(c in self.record and c in self.replayed for c in cols):
+                continue
+            logged = self.record[cols].to_numpy()
+            if not np.array_equal(self.replayed[cols].to_numpy().astype(logged.dtype), logged):
+                return False
+        return True
 
     @property
     def angle_error(self) -> float:
@@ -128,18 +137,20 @@ def resimulate(cfg, rollout: records.Rollout, record: pd.DataFrame) -> tuple[pd.
     steps, dt = int(cfg.task.steps), records.control_step(cfg)
     if len(record) != steps:
         raise ReplayError(f"{rollout.path}: {len(record)} steps, but its run's task.steps is {steps}")
-    sim = make_simulation(cfg)
+    try:
+        sim = make_simulation(cfg)
+    except ConfigError as err:  # its engine not installed here, or its config no longer builds
+        raise ReplayError(f"{rollout.path}: cannot rebuild its simulation: {err}") from None
     try:
         if rollout.y is not None:
             network = CPGNetwork.from_config(cfg.cpg, records.DOF_SLOTS)
-            q_des, source = records.replay_q_des(network, sim.hand, rollout.y, steps, dt), FROM_PARAMETERS
+            (out, trial), source = act(network, sim, rollout.y, steps, dt), FROM_PARAMETERS
         else:
-            q_des, source = record[records.dof_columns("q_des")].to_numpy(dtype=float), FROM_Q_DES
-        trial = sim.run_trial(q_des, sensing="full")
+            q_des = record[records.dof_columns("q_des")].to_numpy(dtype=float)
+            out, trial, source = None, sim.run_trial(q_des, sensing="full"), FROM_Q_DES
     finally:
         sim.close()
-    columns = {records.STEP: np.arange(steps), records.TIME: np.arange(1, steps + 1) * dt, **trial.columns()}
-    return pd.DataFrame(columns), source
+    return pd.DataFrame(rollout_columns(out, trial, steps, dt)), source
 
 
 def read_run_folder(run_dir) -> records.RunRecord:
