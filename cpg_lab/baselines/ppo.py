@@ -71,14 +71,20 @@ def train(overrides, seed: int, trials: int, out: Path, n_steps: int | None = No
     start = time.time()
     model.learn(total_timesteps=trials * steps + settings["n_steps"], callback=Episodes())
     venv.close()
-    rewards = rewards[:trials]
+    return write_run(out, rewards[:trials], seed, overrides,
+                     {"settings": {**settings, "net_arch": NET_ARCH}, "stable_baselines3": sb3.__version__,
+                      "torch": torch.__version__, "wall_time_s": time.time() - start})
+
+
+def write_run(out: Path, rewards, seed: int, overrides, extra: dict | None = None) -> dict:
+    """A PPO run's folder as analysis/baselines.py reads it: trials.parquet (a row per episode), then
+    result.json (learner "ppo", the seed, the overrides, the final reward over the last 5% of trials)."""
     out.mkdir(parents=True, exist_ok=True)
-    pd.DataFrame({records.TRIAL: np.arange(len(rewards)), records.REWARD: rewards}).to_parquet(
+    pd.DataFrame({records.TRIAL: np.arange(len(rewards)), records.REWARD: np.asarray(rewards, dtype=float)}).to_parquet(
         out / records.TRIALS, index=False)
-    result = {"final_reward": records.final_reward(np.array(rewards)), "trials": len(rewards), "learner": "ppo",
-              "seed": seed, "overrides": list(overrides), "settings": {**settings, "net_arch": NET_ARCH},
-              "stable_baselines3": sb3.__version__, "torch": torch.__version__, "wall_time_s": time.time() - start}
-    (out / records.RESULT).write_text(json.dumps(result, indent=1) + "\n")
+    result = {"final_reward": records.final_reward(np.asarray(rewards, dtype=float)), "trials": len(rewards),
+              "learner": "ppo", "seed": int(seed), "overrides": list(overrides), **(extra or {})}
+    records.atomic_write_bytes(out / records.RESULT, (json.dumps(result, indent=1) + "\n").encode())
     return result
 
 
