@@ -318,13 +318,18 @@ def read_config(run_dir: Path):
 
 
 def read_result(run_dir: Path) -> dict | None:
-    """result.json, or None when it is missing or broken (a broken mark is not a finished run)."""
+    """result.json, None where there is none (an unfinished run); ValueError naming it corrupt where it
+    is there but not a JSON object (written whole or not at all, so a corrupt one was damaged since)."""
     path = Path(run_dir) / RESULT
-    try:
-        result = json.loads(path.read_text()) if path.is_file() else None
-    except (OSError, ValueError):
+    if not path.is_file():
         return None
-    return result if isinstance(result, dict) else None
+    try:
+        result = json.loads(path.read_text())
+    except (OSError, ValueError) as err:
+        raise ValueError(f"{RESULT} corrupt ({type(err).__name__}: {str(err)[:80]})") from None
+    if not isinstance(result, dict):
+        raise ValueError(f"{RESULT} corrupt (a JSON {type(result).__name__}, not an object)")
+    return result
 
 
 def read_trials(run_dir: Path) -> pd.DataFrame:

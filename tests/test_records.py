@@ -76,3 +76,37 @@ def test_final_trials_rounds_the_fraction_up(trials, fraction, expected):
 def test_downsampled_rows_weigh_by_their_trials():
     rewards = np.array([1.0, 2.0, 3.0])
     assert records.final_reward(rewards, 0.5, trials_in_row=[2, 2, 2]) == pytest.approx(8 / 3)  # 3, 3, 2
+
+
+def test_a_corrupt_result_json_is_named_corrupt_everywhere(run_folder, tmp_path):
+    import shutil
+
+    import analysis
+    parts = run_folder.parts
+    folder = tmp_path.joinpath(*parts[parts.index("outputs"):])   # where the same command writes, from tmp_path
+    shutil.copytree(run_folder, folder)
+    (folder / records.RESULT).write_text('{"final_reward": 1.')   # cut short
+    with pytest.raises(ValueError, match=r"^result\.json corrupt \(JSONDecodeError"):
+        records.read_result(folder)
+    (folder / records.RESULT).write_text("[1, 2]")
+    with pytest.raises(ValueError, match=r"corrupt \(a JSON list, not an object\)"):
+        records.read_result(folder)
+    (folder / records.RESULT).write_text('{"final_reward": 1.')
+    # the analysis skips it as corrupt, in one line naming the folder
+    with pytest.raises(analysis.NoRunsError, match=r"\(1 skipped\)"):
+        analysis.load_runs(tmp_path, quiet=True)
+    shown = subprocess.run([sys.executable, "-m", "analysis", str(tmp_path), "--out", str(tmp_path / "f")], cwd=ROOT,
+                           capture_output=True, text=True, timeout=600)
+    assert f"skipped run folder {folder}: result.json corrupt (JSONDecodeError" in shown.stdout.replace("[1, 2]", ""), \
+        shown.stdout
+    # the run does not take it for finished, nor overwrite it: one line, exit 2, the file as it was
+    before = {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+    res = subprocess.run([sys.executable, str(ROOT / "run.py"), "cpg=C", "trials=4", "task.steps=40",
+                          "rollout_trials=[0,-1]", "final_fraction=0.5"],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr[-2000:]
+    last = res.stderr.strip().splitlines()[-1]
+    assert "result.json corrupt" in last and "delete it" in last, last
+    kept = lambda p: ".hydra" not in p.parts and p.name != "run.log"   # noqa: E731 - Hydra's own, rewritten per launch
+    assert {p: p.read_bytes() for p in folder.rglob("*") if p.is_file() and kept(p)} == \
+        {p: b for p, b in before.items() if kept(p)}

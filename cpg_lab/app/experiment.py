@@ -238,6 +238,7 @@ def _run_owned(cfg: DictConfig, folder: RunFolder) -> dict:
     run_dir = folder.path
     me = identity(cfg)
     if folder.finished and not cfg.overwrite:
+        result = folder.read_result()  # a corrupt one: one line, before anything is said or put back
         kept = folder.restore_first_config()
         if kept is not None and not same_identity(kept, me):
             log.warning("%s was finished under another config than this command composes now (a default "
@@ -245,7 +246,7 @@ def _run_owned(cfg: DictConfig, folder: RunFolder) -> dict:
                         "it under today's config", run_dir)
         else:
             log.info("%s is finished (result.json): skipped; overwrite=true re-runs it", run_dir)
-        return folder.read_result()
+        return result
     exp = Experiment(cfg)  # every check of the config, before anything is written into the folder
     try:
         checkpoint = None if cfg.overwrite else folder.load_checkpoint()  # a bad checkpoint is one line

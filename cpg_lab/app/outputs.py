@@ -26,6 +26,7 @@ import pandas as pd
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.records import FIRST_HYDRA, HYDRA, RESULT, ROLLOUTS, TRIALS  # noqa: F401 - the folder's files, named in the contract
 from cpg_lab.records import atomic_write_bytes  # noqa: F401 - the run writes as its copies are written
+from cpg_lab.records import read_result
 
 IDENTITY = "identity.yaml"  # in run_config/: the resolved config that decides the run's numbers
 CHECKPOINT = "checkpoint.npz"
@@ -201,7 +202,12 @@ class RunFolder:
         return (self.path / RESULT).is_file()
 
     def read_result(self) -> dict:
-        return json.loads((self.path / RESULT).read_text())
+        """The finished run's result.json; a corrupt one is one line that says how to finish it again."""
+        try:
+            return read_result(self.path)
+        except ValueError as err:
+            raise ConfigError(f"{self.path}: {err}: delete it, and the same command finishes the run again "
+                              "from its last checkpoint") from None
 
     def write_result(self, result: dict) -> None:
         write_run_file(self.path / RESULT, (json.dumps(result, indent=2) + "\n").encode())
