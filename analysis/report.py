@@ -15,7 +15,8 @@ from typing import Any, Callable
 
 import pandas as pd
 
-from . import (across_objects, bounds, claims, claims_over_seeds, claims_over_seeds_markdown, factorial, hinge_stability,
+from . import (across_objects, bounds, claims, claims_over_seeds, claims_over_seeds_markdown, factorial,
+               factorial_markdown, hinge_stability,
                learning_speed, measures, tables)
 from .figures import across_objects as fao
 from .figures import factorial as ffx
@@ -122,7 +123,7 @@ def _factorial(i: Inputs) -> Output:   # size × opposition: nothing unless a ha
     if not hands:
         return []
     table = factorial.factorial_table(i.runs.runs[i.runs.runs["hand"].isin(hands)])
-    out = [("factorial_table", factorial.write_factorial(table, i.out_dir), table)]
+    out = [("factorial_table", factorial_markdown.write_factorial(table, i.out_dir), table)]
     for hand in hands:
         name = slug("factorial", hand)
         out.append((name, save(ffx.plot_interaction(table, hand), i.out_dir, name, i.formats),
