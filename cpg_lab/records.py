@@ -10,7 +10,7 @@ A run folder (docs/architecture.md, "Outputs") holds
   CONTACT, forces, OBJECT_ANGLE), and beside it ``trial_NNNNNN.json``: the noise-free parameters
   that made it (the learner's greedy outputs y and the CPG's decoding of them), from which the run's
   pipeline (cpg_lab/rollout.py) gives the rollout's ``out`` and ``q_des`` bit for bit;
-- ``result.json`` (RESULT_KEYS, with SCHEMA_VERSION), written last: the mark of a finished run;
+- ``result.json`` (a RunResult: RESULT_KEYS, with SCHEMA_VERSION), written last: the mark of a finished run;
 - ``run_config/`` and ``.hydra/``: the config it was made with.
 
 ``read_run`` returns all of it, the config on today's schema (keys a run lacks take their defaults).
@@ -24,7 +24,7 @@ import math
 import os
 import re
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -151,9 +151,36 @@ def final_reward(rewards: np.ndarray, fraction: float = FINAL_FRACTION, trials_i
 
 
 # ---------------------------------------------------------------------- result.json
-RESULT_KEYS = ("schema_version", "final_reward", "final_reward_eval", "final_reward_eval_by_object",
-               "trained_on", "held_out", "final_trials", "trials", "hand", "object", "cpg", "learner",
-               "seed", "wall_time_s", "pid", "started_at", "finished_at", "code")
+@dataclass
+class RunResult:
+    """result.json, written last: the mark of a finished run. Its keys are these fields, written once."""
+    final_reward: float             # the mean reward over the last final_trials trials
+    final_reward_eval: float        # the noise-free reward at the last trial (mean over trained objects)
+    final_reward_eval_by_object: dict
+    trained_on: list
+    held_out: str | None
+    final_trials: int
+    trials: int
+    hand: str
+    object: str
+    cpg: str
+    learner: str
+    seed: int
+    wall_time_s: float
+    # Where and when the process that finished it ran, and its code (not part of the science).
+    pid: int
+    started_at: float
+    finished_at: float
+    code: Any
+    schema_version: int = SCHEMA_VERSION
+
+    def as_dict(self) -> dict:
+        """The JSON object, schema_version first."""
+        plain = {f.name: copy.deepcopy(getattr(self, f.name)) for f in fields(self)}
+        return {"schema_version": plain.pop("schema_version"), **plain}
+
+
+RESULT_KEYS = ("schema_version", *(f.name for f in fields(RunResult) if f.name != "schema_version"))
 
 
 def result_version(result: dict) -> int:

@@ -336,21 +336,18 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
     if bar is not None:
         bar.close()
     n_final = records.final_trials(trials, cfg.final_fraction)
-    result = {
-        "schema_version": records.SCHEMA_VERSION,
-        "final_reward": records.final_reward(done_trials.frame()[records.REWARD].to_numpy(), cfg.final_fraction),
-        "final_reward_eval": done_trials.last(records.REWARD_EVAL),
-        "final_reward_eval_by_object": evals[trials - 1],
-        "trained_on": exp.train, "held_out": cfg.curriculum.held_out,
-        "final_trials": n_final,
-        "trials": trials,
-        "hand": cfg.hand.name, "object": cfg.object.name, "cpg": cfg.cpg.name, "learner": cfg.learner.name,
-        "seed": int(cfg.seed),
-        "wall_time_s": wall_before + time.perf_counter() - t0,
-        # Where and when this process ran (the launcher tests read them; not part of the science).
-        "pid": os.getpid(), "started_at": started_at, "finished_at": time.time(),
-        "code": code,  # the code that ran this process's trials (cpg_lab/app/code_version.py)
-    }
+    result = records.RunResult(
+        final_reward=records.final_reward(done_trials.frame()[records.REWARD].to_numpy(), cfg.final_fraction),
+        final_reward_eval=done_trials.last(records.REWARD_EVAL),
+        final_reward_eval_by_object=evals[trials - 1],
+        trained_on=exp.train, held_out=cfg.curriculum.held_out,
+        final_trials=n_final, trials=trials,
+        hand=cfg.hand.name, object=cfg.object.name, cpg=cfg.cpg.name, learner=cfg.learner.name,
+        seed=int(cfg.seed),
+        wall_time_s=wall_before + time.perf_counter() - t0,
+        pid=os.getpid(), started_at=started_at, finished_at=time.time(),
+        code=code,  # the code that ran this process's trials (cpg_lab/app/code_version.py)
+    ).as_dict()
     folder.write_result(result)
     log.info("finished %s: final reward %.3f (mean of the last %d trials), noise-free %.3f",
              run_dir, result["final_reward"], n_final, result["final_reward_eval"])
