@@ -7,7 +7,7 @@ defaults:
   - cpg: H
   - learner: actor_critic
   - controller: pd
-  - physics: pybullet  # after hand, object and controller: it sets the calibrated hinge (and mujoco.yaml hand and controller keys)
+  - physics: pybullet  # the engine: pybullet | mujoco (conf/physics/)
   - paths: default
   - logger: none  # none | tensorboard | mlflow, or several: logger=[tensorboard,mlflow] (docs/app.md)
   - hydra: default
@@ -20,5 +20,10 @@ seed: 0
 trials: 5000
 checkpoint_every: 250
 rollout_trials: [0, -1]
-# The paper's task (docs/calibration.md): the hinge's friction and the reward's unit are the engine's,
-# chosen by the calibration's rule on each engine, so the physics group sets them (conf/physics/*.yaml).
+# The paper's task, on either engine (docs/calibration.md says how each value was chosen, before the
+# runs that use it): the object's hinge resists with a Coulomb friction, the reward is counted in a unit.
+# Set here, after the object group, so that +experiment=NAME and the command line win.
+object:
+  hinge_friction: 0.01
+task:
+  reward_unit: rad

@@ -168,3 +168,12 @@ def test_the_default_engine_is_pybullet_on_its_calibration():
     default = compose_config([])
     assert default.physics.engine == "pybullet"
     assert (default.object.hinge_friction, default.task.reward_unit) == CALIBRATED["pybullet"]
+
+
+def test_the_engine_groups_set_no_task_or_object_key():
+    """The task's calibrated values are set once, in conf/config.yaml, where a reader of the task looks."""
+    import yaml
+    for path in sorted((ROOT / "conf" / "physics").glob("*.yaml")):
+        assert not {"object", "task"} & set(yaml.safe_load(path.read_text())), path.name
+    task = yaml.safe_load((ROOT / "conf" / "config.yaml").read_text())
+    assert (task["object"]["hinge_friction"], task["task"]["reward_unit"]) == CALIBRATED["pybullet"] == CALIBRATED["mujoco"]

@@ -43,17 +43,6 @@ physics:
   # (solimp's width, midpoint and power do nothing on a friction row, which has no position residual.)
   hinge_friction_solref: [0.005, 1.0]
   hinge_friction_solimp: [0.9999, 0.9999, 0.001, 0.5, 2.0]
-# The paper's task as docs/calibration.md's rule chose it on this engine (the same protocol as PyBullet's,
-# 13,500 index-rhythm trials, analysis/reference/calibration_mujoco, on the hinge above): the hinge's
-# frictionloss 0.01 N·m, the least of the ladder at which the object turns while touched on all 18 cells
-# (median coast ≤ 0.31; 3e-3: 17 of 18, 0.502) and one finger still turns every object (best rhythm
-# 2.8–22 rad); the reward in radians, the unit nearest the paper's 4.75 on the iCub's small sphere (best
-# rhythm 8.06 rad: |log ratio| 0.53, against 0.57 in radians per second). Set after the object group, so
-# that +experiment=NAME and a command-line object.hinge_friction= or task.reward_unit= win.
-object:
-  hinge_friction: 0.01
-task:
-  reward_unit: rad
 # PyBullet's own step and solver: not used by MuJoCo, so set to 0 here, and a value given under
 # physics=mujoco is refused (cpg_lab/sim/engines.py).
 hand:
