@@ -6,7 +6,7 @@ until Bullet's speed clamp (docs/physics.md, "The objects"). Today a run refuses
 its first trial (``cpg_lab.model.objects.validate_hinge``: x above ``MAX_DAMPING_STEP``); runs made before
 that refusal existed were not refused. Each damped run is judged here by that same check on its own
 config — the object's inertia about the hinge from its size and mass or density, the hand's physics
-step (``physics_step``: controller.control_dt / hand.substeps) — and is invalid where the check would
+step (``physics_step``: controller.control_dt / physics.pybullet.substeps) — and is invalid where the check would
 refuse it today; the reason is the refusal's own line. MuJoCo takes the damping implicitly (no step
 limit), so its runs are never invalid on this count.
 """

@@ -37,7 +37,7 @@ CHANGES = {
     "fixed held joints": ("hand.held_as",),
     "capsules": ("hand.collision_shape",),
     "contact filter": ("hand.unreachable_links",),
-    "solver iterations": ("controller.solver_iterations",),
+    "solver iterations": ("physics.pybullet.solver_iterations",),
 }
 FEWER_ITERATIONS = (10, 5)
 MEASURES = ["rotation", "contact_index", "contact_thumb", *[f"rms_{s}" for s in DOF_SLOTS], "peak_force"]
@@ -60,7 +60,7 @@ def variants(hand: str) -> dict[str, list[str]]:
         out[f"full + {name}"] = [FULL, *(override(k, OmegaConf.select(default, k)) for k in keys)]
     out["default"] = []
     for n in FEWER_ITERATIONS:
-        out[f"default, {n} iterations"] = [f"controller.solver_iterations={n}"]
+        out[f"default, {n} iterations"] = [f"physics.pybullet.solver_iterations={n}"]
     return out
 
 

@@ -168,6 +168,8 @@ def write_run(run_dir, hand="icub", shape="sphere", size="small", cpg="H", seed=
         cfg["curriculum"] = {"held_out": held_out, "objects": {
             n: {"name": n, "shape": n.split("_")[0], "size": SIZES_M[n.split("_")[1]]} for n in curriculum}}
         cfg["eval_every"] = eval_every
+    if (physics_cfg or {}).get("engine", "pybullet") == "pybullet":   # PyBullet's own settings, as conf/ sets them
+        cfg["physics"] = {"engine": "pybullet", "pybullet": {"substeps": {"icub": 4, "dlr": 2}, "solver_iterations": 50}}
     cfg = OmegaConf.create(cfg)
     for group, extra in (("hand", hand_cfg), ("object", object_cfg), ("cpg", cpg_cfg), ("physics", physics_cfg),
                          ("task", task_cfg)):

@@ -115,18 +115,18 @@ def test_parallel_launchers_match_the_basic_one(tmp_path, launcher):
 
 @pytest.mark.parametrize("launcher", ["basic", "joblib"])
 def test_a_diverged_run_does_not_stop_its_sweep(tmp_path, launcher):
-    """hand.substeps=1 diverges at trial 0 (the iCub needs 4): that job leaves its one line in stderr and
+    """physics.pybullet.substeps.icub=1 diverges at trial 0 (the iCub needs 4): that job leaves its one line in stderr and
     in failed.txt; the sweep's other job still runs to the end; a single diverged run exits 2."""
-    args = ["-m", "hand.substeps=1,4", "trials=3", *FAST] + ([f"hydra/launcher={launcher}"]
+    args = ["-m", "physics.pybullet.substeps.icub=1,4", "trials=3", *FAST] + ([f"hydra/launcher={launcher}"]
                                                             if launcher != "basic" else [])
     res = run(args, tmp_path)
     assert res.stderr.count("error: trial 0: physics diverged at step") == 1, res.stderr[-2000:]
     sweep = tmp_path / "outputs" / "multirun" / "default"
-    bad, good = (sweep / f"checkpoint_every=5,hand.substeps={n},task.steps=60,trials=3" for n in (1, 4))
+    bad, good = (sweep / f"checkpoint_every=5,physics.pybullet.substeps.icub={n},task.steps=60,trials=3" for n in (1, 4))
     assert (bad / "failed.txt").read_text().startswith("trial 0: physics diverged at step")
     assert not (bad / "result.json").exists()
     assert json.loads((good / "result.json").read_text())["trials"] == 3 and not (good / "failed.txt").exists()
-    single = run(["hand.substeps=1", "trials=3", *FAST], tmp_path, check=False)
+    single = run(["physics.pybullet.substeps.icub=1", "trials=3", *FAST], tmp_path, check=False)
     assert single.returncode == 2 and "error: trial 0: physics diverged" in single.stderr
 
 
@@ -187,8 +187,9 @@ def finished(tmp_path):
     (["+learner.eta_actr=0.5"], ["error: learner.eta_actr: no such key (allowed here: name, seed_offset, input, eta_actor,"]),
     (["object.size=big"], ["object.size", "could not be converted"]),
     (["learner.eta_actor=0"], ["error: learner.eta_actor"]),
-    (["hand.substeps=1", "controller.armature_factor=1", "controller.gain_scale=1.0"],
-     ["error: trial 0: physics diverged at step 0: ", "rad/s > controller.max_joint_velocity", "raise hand.substeps, now 1"]),
+    (["physics.pybullet.substeps.icub=1", "controller.armature_factor=1", "controller.gain_scale=1.0"],
+     ["error: trial 0: physics diverged at step 0: ", "rad/s > controller.max_joint_velocity",
+      "raise physics.pybullet.substeps.icub, now 1"]),
 ])
 def test_bad_input_is_one_clear_error(finished, args, needles):
     res = run([*args, *FAST], finished, check=False)
@@ -269,8 +270,8 @@ def test_a_finished_run_keeps_the_config_it_was_made_with(tmp_path):
     folder = run_dirs(tmp_path, "runs")[0]
     made_with = (folder / ".hydra" / "config.yaml").read_text()
     assert "solver_iterations: 50" in made_with
-    unnamed = "hydra.job.config.override_dirname.exclude_keys=[controller.solver_iterations]"
-    res = run(["trials=3", *FAST, "controller.solver_iterations=20", unnamed], tmp_path)
+    unnamed = "hydra.job.config.override_dirname.exclude_keys=[physics.pybullet.solver_iterations]"
+    res = run(["trials=3", *FAST, "physics.pybullet.solver_iterations=20", unnamed], tmp_path)
     assert run_dirs(tmp_path, "runs") == [folder]
     assert "finished under another config" in res.stderr + res.stdout
     assert (folder / ".hydra" / "config.yaml").read_text() == made_with

@@ -96,7 +96,7 @@ def test_a_tiny_calibration_on_mujoco_runs_for_real_on_pybullets_rhythms(tmp_pat
     (["--set", "physics=mujoco", "object.hinge_friction=0.02"], "object.hinge_friction is the protocol's, set by --frictions"),
     (["--set", "hand=dlr"], "hand is the protocol's, set by --hands"),
     (["--set", "object.hinge_frictio=1"], "object.hinge_frictio: no such key"),
-    (["--set", "physics=mujoco", "hand.substeps=3"], "hand.substeps=3 is PyBullet's"),
+    (["--set", "physics=mujoco", "physics.pybullet.solver_iterations=3"], "physics.pybullet holds pybullet's settings"),
     (["--frictions", "-0.01"], "no friction below 0"),
     (["--against", "analysis/reference/calibration"], "--against goes with --report"),
     (["--hands", "tiny"], "invalid choice: 'tiny'"),

@@ -355,10 +355,10 @@ def test_a_hinge_with_coulomb_friction_holds_below_its_bound(make, engine, hand,
 
 
 def test_mujoco_hardens_the_hinges_friction_row_alone(make):
-    """physics.hinge_friction_solref/solimp reach the hinge's dof and no other: the hand's joints keep
-    MuJoCo's default friction parameters, the contacts physics.solref/solimp."""
+    """physics.mujoco.hinge_friction_solref/solimp reach the hinge's dof and no other: the hand's joints keep
+    MuJoCo's default friction parameters, the contacts physics.mujoco.solref/solimp."""
     sim = make("mujoco", FAR)
-    m, phys = sim.engine.model, sim.cfg.physics
+    m, phys = sim.engine.model, sim.cfg.physics.mujoco
     hinge = m.joint("hinge").dofadr[0]
     np.testing.assert_array_equal(m.dof_solref[hinge], phys.hinge_friction_solref)
     np.testing.assert_array_equal(m.dof_solimp[hinge], phys.hinge_friction_solimp)
@@ -371,15 +371,14 @@ def test_mujoco_hardens_the_hinges_friction_row_alone(make):
 
 # -- bad input --------------------------------------------------------------------------------------
 @pytest.mark.parametrize("overrides, needle", [
-    (["physics=pybullet", "physics.iterations=30"], "physics.iterations=30 is MuJoCo's"),
-    (["physics=pybullet", "physics.cone=elliptic"], "physics.cone=elliptic is MuJoCo's"),
-    (["physics=mujoco", "hand.substeps=4"], "hand.substeps=4 is PyBullet's"),
-    (["physics=mujoco", "controller.solver_iterations=20"], "controller.solver_iterations=20 is PyBullet's"),
+    (["physics=pybullet", "physics.mujoco.cone=elliptic"], "physics.mujoco holds mujoco's settings"),
+    (["physics=mujoco", "physics.pybullet.substeps.icub=4"], "physics.pybullet holds pybullet's settings"),
+    (["physics=pybullet", "physics.mujoco.iterations=20"], "physics.mujoco holds mujoco's settings"),
     (["physics=mujoco", "physics.engine=bullet"], "physics.engine='bullet': use one of pybullet, mujoco"),
-    (["physics=mujoco", "physics.timestep.icub=0.003"], "physics.timestep.icub=0.003: must be > 0 and divide"),
-    (["physics=mujoco", "hand.name=tiny"], "physics.timestep.tiny is not set"),
-    (["physics=mujoco", "physics.integrator=leapfrog"], "physics.integrator='leapfrog': use one of"),
-    (["physics=mujoco", "physics.solimp=null"], "physics.solimp is not set"),
+    (["physics=mujoco", "physics.mujoco.timestep.icub=0.003"], "physics.mujoco.timestep.icub=0.003: must be > 0 and divide"),
+    (["physics=mujoco", "hand.name=tiny"], "physics.mujoco.timestep.tiny is not set"),
+    (["physics=mujoco", "physics.mujoco.integrator=leapfrog"], "physics.mujoco.integrator='leapfrog': use one of"),
+    (["physics=mujoco", "physics.mujoco.solimp=???"], "physics.mujoco.solimp is not set"),
     (["physics=mujoco", "object.size=-1"], "object.size=-1"),
     (["physics=mujoco", "hand.dofs.AA_I.joint=index_nope"], "hand.dofs.AA_I.joint: joint 'index_nope' is not in"),
     (["physics=mujoco", "hand.object_anchor=[-0.008,0.05,0.0]"], "overlaps"),
@@ -393,9 +392,9 @@ def test_bad_physics_config_is_one_line_naming_the_key(overrides, needle):
 def test_a_step_at_which_mujoco_blows_up_is_detected(make, tmp_path, monkeypatch):
     """Named in one line; MuJoCo's own warning leaves no MUJOCO_LOG.TXT in the working directory."""
     monkeypatch.chdir(tmp_path)
-    sim = make("mujoco", FAR, "physics.timestep.icub=0.01", "physics.integrator=euler", "controller.armature_factor=1",
+    sim = make("mujoco", FAR, "physics.mujoco.timestep.icub=0.01", "physics.mujoco.integrator=euler", "controller.armature_factor=1",
                "controller.gain_scale=1.0")
-    with pytest.raises(PhysicsDiverged, match=r"lower physics\.timestep\.icub \(now 0\.01 s\)"):
+    with pytest.raises(PhysicsDiverged, match=r"lower physics\.mujoco\.timestep\.icub \(now 0\.01 s\)"):
         sim.run_trial(sim.hand.out_to_q_des(sine()))
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
 
@@ -465,9 +464,9 @@ def test_bad_engine_through_the_app_is_one_line(tmp_path):
     res = run_py(["physics=bullet"], tmp_path)
     assert res.returncode != 0 and "Could not find 'physics/bullet'" in res.stderr
     assert "mujoco" in res.stderr and "pybullet" in res.stderr and "Traceback" not in res.stderr
-    res = run_py(["physics=mujoco", "hand.substeps=6", "trials=2"], tmp_path)
+    res = run_py(["physics=mujoco", "physics.pybullet.substeps.icub=6", "trials=2"], tmp_path)
     assert res.returncode == 2 and "Traceback" not in res.stderr
-    assert res.stderr.strip().splitlines()[-1].startswith("error: hand.substeps=6 is PyBullet's")
+    assert res.stderr.strip().splitlines()[-1].startswith("error: physics.pybullet holds pybullet's settings")
     assert not (tmp_path / "outputs" / "runs" / "default").exists() or not list(
         (tmp_path / "outputs").rglob("trials.parquet"))
 

@@ -1,6 +1,6 @@
 """The hinge's resistance against its discrete laws, on the hinge alone (no hand), with the real PyBullet.
 
-Every object of conf/object/ at both hands' physics steps (controller.control_dt / hand.substeps), spun
+Every object of conf/object/ at both hands' physics steps (controller.control_dt / physics.pybullet.substeps), spun
 and released: a free hinge keeps its speed; Coulomb friction (the velocity motor) slows it linearly at
 α = F/I, stops it and holds it; viscous damping decays it as (1 − x)^n, x = dt·c/I, never reversing it,
 and is refused where x > MAX_DAMPING_STEP (docs/physics.md, "The objects").
@@ -18,7 +18,7 @@ from conftest import HANDS, OBJECTS, ROOT, compose_config
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.sim.client import make_client
 from cpg_lab.sim.pybullet_engine import load_object
-from cpg_lab.model.objects import (MAX_DAMPING_STEP, HingedObject, coulomb_speed, damped_speed, damping_step,
+from cpg_lab.model.objects import (MAX_DAMPING_STEP, HingedObject, coulomb_speed, damped_speed, damping_step, physics_step,
                                  object_mass_and_inertia)
 
 OMEGA0 = 5.0  # rad/s: a flick's speed (free-hinge rollouts turn at 10–20 rad/s)
@@ -32,7 +32,7 @@ def configs():
     hand → its physics step, as Simulation computes it."""
     objects = {obj: compose_config([f"object={obj}", "object.hinge_friction=0"]) for obj in OBJECTS}
     hands = {hand: compose_config([f"hand={hand}"]) for hand in HANDS}
-    steps = {hand: cfg.controller.control_dt / cfg.hand.substeps for hand, cfg in hands.items()}
+    steps = {hand: physics_step(cfg) for hand, cfg in hands.items()}
     return objects, steps
 
 
@@ -46,7 +46,7 @@ def spin(cfg, dt, omega0=OMEGA0, seconds=SECONDS, friction=0.0, damping=0.0, tor
     obj = cfg.object.copy()
     obj.hinge_friction, obj.hinge_damping = friction, damping
     ctrl = cfg.controller
-    client = make_client(dt, list(ctrl.gravity), int(ctrl.solver_iterations))
+    client = make_client(dt, list(ctrl.gravity), int(cfg.physics.pybullet.solver_iterations))
     try:
         body = load_object(client, HingedObject.of(obj, [0.0, 0.0, 0.0]), dt)
         client.resetJointState(body, 0, 0.0, omega0)
@@ -175,7 +175,7 @@ def test_the_refused_damper_is_unstable(configs):
     cfg, dt = objects["cube_small"], steps["icub"]
     inertia = inertia_of(cfg)
     ctrl = cfg.controller
-    client = make_client(dt, list(ctrl.gravity), int(ctrl.solver_iterations))
+    client = make_client(dt, list(ctrl.gravity), int(cfg.physics.pybullet.solver_iterations))
     try:
         body = load_object(client, HingedObject.of(cfg.object, [0.0, 0.0, 0.0]), dt)
         client.changeDynamics(body, 0, jointDamping=1e-2)

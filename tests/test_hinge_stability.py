@@ -46,7 +46,7 @@ def sphere_inertia(r):       # 2/5 m r²
     ("icub", "sphere_small", 1e-3, sphere_inertia(0.028), True)])
 def test_a_runs_damper_is_judged_by_todays_refusal(hand, obj, damping, inertia, valid):
     cfg = compose_config([f"hand={hand}", f"object={obj}", f"object.hinge_damping={damping}"])
-    dt = cfg.controller.control_dt / cfg.hand.substeps
+    dt = {"icub": 0.0025, "dlr": 0.005}[hand]   # 10 ms over conf/physics/pybullet.yaml's 4 and 2 sub-steps
     row = hs.hinge_stability(cfg)
     assert row["engine"] == "pybullet" and row["physics_dt"] == pytest.approx(dt)
     assert row["inertia"] == pytest.approx(inertia) and row["damping_step"] == pytest.approx(dt * damping / inertia)

@@ -94,3 +94,29 @@ def test_a_checkpoint_of_an_earlier_schema_resumes_and_a_finished_run_skips_quie
         result = experiment.run_experiment(compose_config(overrides), finished)
     assert "is finished (result.json): skipped" in caplog.text and "another config" not in caplog.text
     assert result == RunFolder(tmp_path / "resumed").read_result()
+
+
+@pytest.mark.parametrize("run", [
+    "paper_grid/paper_icub/cpg=H,object=sphere_small,seed=0",
+    "paper_grid/paper_dlr/cpg=C,object=cube_large,seed=3",
+    "paper_grid_mujoco/paper_dlr_mujoco/cpg=C,object=cube_large,seed=1",
+    "paper_grid_mujoco/paper_icub_mujoco/cpg=S,object=sphere_medium,seed=4",
+    "reward_unit/reward_unit/cpg=H,hand=icub,object=sphere_small,seed=0,task.reward_unit=turn",
+])
+def test_a_committed_runs_identity_made_before_the_engine_nodes_is_todays(run):
+    """PyBullet's hand.substeps and controller.solver_iterations, MuJoCo's physics.<key>, as the runs
+    kept them, are today's physics.pybullet / physics.mujoco: the same command finds them the same run."""
+    folder = ROOT / "analysis" / "reference" / run
+    kept = (folder / FIRST_HYDRA / IDENTITY).read_text()
+    assert "substeps" in kept.split("physics:")[0] or "timestep" in kept           # made before the move
+    overrides = [o for o in yaml.safe_load((folder / ".hydra" / "overrides.yaml").read_text())
+                 if not o.startswith(("hydra.", "paths."))]
+    assert experiment.same_identity(kept, identity_of(overrides))
+
+
+def test_only_the_runs_own_hand_in_an_engines_table_decides_its_identity():
+    me = identity_of(["hand=icub"])
+    assert identity_of(["hand=icub", "physics.pybullet.substeps.dlr=3"]) == me
+    assert identity_of(["hand=icub", "physics.pybullet.substeps.icub=8"]) != me
+    mj = identity_of(["hand=icub", "physics=mujoco"])
+    assert identity_of(["hand=icub", "physics=mujoco", "physics.mujoco.timestep.dlr=0.01"]) == mj

@@ -233,8 +233,8 @@ def test_malformed_urdf_is_named(make_sim, tmp_path):
 
 
 def test_a_physics_step_at_which_the_pd_blows_up_is_detected(make_sim):
-    sim = make_sim(FAR, "hand.substeps=1", "controller.armature_factor=1", "controller.gain_scale=1.0")
-    with pytest.raises(PhysicsDiverged, match="hand.substeps"):
+    sim = make_sim(FAR, "physics.pybullet.substeps.icub=1", "controller.armature_factor=1", "controller.gain_scale=1.0")
+    with pytest.raises(PhysicsDiverged, match=r"physics\.pybullet\.substeps"):
         sim.run_trial(sim.hand.out_to_q_des(sine()))
 
 
@@ -251,5 +251,5 @@ def test_divergence_names_what_tripped_and_where(make_sim):
     fast[1] = -120.0
     with pytest.raises(PhysicsDiverged, match=r"AA_I at \|q̇\| 120 rad/s > controller\.max_joint_velocity"):
         sim.diverged(7, q.tolist(), fast.tolist())
-    with pytest.raises(PhysicsDiverged, match=r"NaN in the joint state.*raise hand\.substeps, now 2"):
+    with pytest.raises(PhysicsDiverged, match=r"NaN in the joint state.*raise physics\.pybullet\.substeps\.dlr, now 2"):
         sim.diverged(7, [math.nan] * 4, qd.tolist())

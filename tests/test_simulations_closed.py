@@ -64,7 +64,7 @@ def test_a_trial_that_raises(tmp_path, clients, monkeypatch):
 
 def test_physics_that_diverges(tmp_path, clients):
     with pytest.raises(PhysicsDiverged, match="trial 0: physics diverged"):  # the iCub needs 4 sub-steps
-        experiment.run_experiment(compose_config([*SHORT, "hand.substeps=1"]), tmp_path / "run")
+        experiment.run_experiment(compose_config([*SHORT, "physics.pybullet.substeps.icub=1"]), tmp_path / "run")
     assert len(clients) == 1 and connected(clients) == []
 
 

@@ -1,4 +1,4 @@
-# Eq 13 as explicit joint torque, recomputed at every physics sub-step (hand.substeps per control step).
+# Eq 13 as explicit joint torque, recomputed at every physics sub-step (physics.pybullet.substeps per control step).
 # How the paper's gains are read (docs/physics.md): as N·mm/rad (gain_scale 1e-3), with a
 # reflected motor inertia of armature_factor × each moving link's inertia.
 control_dt: 0.01
@@ -10,4 +10,3 @@ gravity_compensation: false
 gravity: [0.0, 0.0, 0.0]
 max_joint_velocity: 90.0        # rad/s: above it (Bullet clamps at 100) the physics is called diverged
 max_range_excursion_deg: 10.0   # a DOF this far past its range: diverged too
-solver_iterations: 50  # Bullet's default: 20 changed the iCub's tracking and impacts (docs/physics.md, the study)

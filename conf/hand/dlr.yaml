@@ -21,7 +21,6 @@ tips: {index: index_tip, thumb: thumb_tip}
 friction: 1.0
 object_anchor: [-0.02, 0.11, 0.022]  # hand frame (m), scaled with the hand
 object_offset: [0.0, 0.0, 1.0]  # × the object radius: its bottom clears the straight fingers
-substeps: 2  # 5 ms (docs/physics.md)
 # The model PyBullet loads (docs/physics.md, "the faster physics"; +experiment=full_physics undoes these).
 # hand.held_as stays the schema's motor: frozen held joints changed the iCub's impacts (the study).
 collision_shape: capsule  # each finger link's cylinder + end sphere as one capsule, at the finger's radius

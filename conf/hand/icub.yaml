@@ -23,7 +23,6 @@ tips: {index: index_tip, thumb: thumb_tip}
 friction: 1.0
 object_anchor: [-0.005, 0.065, 0.010]  # hand frame (m), scaled with the hand
 object_offset: [0.0, 0.0, 1.0]  # × the object radius: its bottom clears the straight fingers
-substeps: 4  # 2.5 ms: stable, and within 1% of 1/600 s on the object's rotation (docs/physics.md)
 # The model PyBullet loads (docs/physics.md, "the faster physics"; +experiment=full_physics undoes these).
 # hand.held_as stays the schema's motor: frozen held joints changed the iCub's impacts (the study).
 collision_shape: capsule  # each finger link's cylinder + end sphere as one capsule, at the finger's radius

@@ -52,8 +52,24 @@ def identity(cfg: DictConfig) -> str:
     return _canonical(plain)
 
 
+# An engine's per-hand tables: a run reads its own hand's entry, and only that entry decides its numbers.
+PER_HAND = (("physics", "pybullet", "substeps"), ("physics", "mujoco", "timestep"))
+
+
+def _own_hand(plain: dict) -> dict:
+    hand = (plain.get("hand") or {}).get("name") if isinstance(plain.get("hand"), dict) else None
+    for path in PER_HAND:
+        node = plain
+        for part in path[:-1]:
+            node = node.get(part) if isinstance(node, dict) else None
+        table = node.get(path[-1]) if isinstance(node, dict) else None
+        if isinstance(table, dict) and hand in table:
+            node[path[-1]] = {hand: table[hand]}
+    return plain
+
+
 def _canonical(plain: dict) -> str:
-    return OmegaConf.to_yaml(OmegaConf.create(_without_nulls(plain)), sort_keys=True)
+    return OmegaConf.to_yaml(OmegaConf.create(_without_nulls(_own_hand(plain))), sort_keys=True)
 
 
 def _without_nulls(node):

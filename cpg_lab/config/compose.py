@@ -33,6 +33,8 @@ def compose_config(overrides: Iterable[str] = (), config_name: str | None = "con
     if values:
         try:
             return _with_values(_composed(files_chosen, config_name, str(conf_dir), files), values)
+        except ConfigError:
+            raise
         except Exception:  # noqa: BLE001 - composed again below, by Hydra, which says what is wrong
             pass
     return copy.deepcopy(_composed(overrides, config_name, str(conf_dir), files))
@@ -95,11 +97,24 @@ def _with_values(base: DictConfig, values: list) -> DictConfig:
     OmegaConf.set_struct(cfg, True)
     for o in values:
         key = o.key_or_group
+        refuse_other_engine(cfg, key)
         if "." not in key and OmegaConf.is_dict(OmegaConf.select(cfg, key, throw_on_missing=False)):
             raise ValueError(f"{key}: a config group's node, chosen by Hydra")
         OmegaConf.update(cfg, key, o.value(), merge=True)
     OmegaConf.set_struct(cfg, False)
     return cfg
+
+
+ENGINE_NODES = ("physics.pybullet", "physics.mujoco")   # each engine's own settings (cpg_lab/config/schema.py)
+
+
+def refuse_other_engine(cfg: DictConfig, key: str) -> None:
+    """ConfigError where `key` sets a setting of an engine the config does not run (its node unset)."""
+    for node in ENGINE_NODES:
+        if key.startswith(node + ".") and OmegaConf.select(cfg, node, default=None) is None:
+            other, engine = node.split(".")[1], OmegaConf.select(cfg, "physics.engine", default="pybullet")
+            raise ConfigError(f"{node} holds {other}'s settings, not used by {engine}: drop {key}, or run "
+                              f"with physics={other}")
 
 
 def first_of_each_sweep(overrides: Sequence[str]) -> list[str]:
@@ -129,6 +144,8 @@ def check_command_keys(argv: Sequence[str]) -> None:
     try:
         overrides = first_of_each_sweep([a for a in argv if "=" in a and not a.startswith("-")])
         cfg = compose_config(overrides)
+    except ConfigError:
+        raise
     except ConfigCompositionException as err:
         cause = err.__cause__
         if isinstance(cause, (ConfigKeyError, ConfigAttributeError)) and "not in" in str(cause):

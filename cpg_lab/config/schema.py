@@ -62,7 +62,6 @@ class HandConfig:
     friction: float = 1.0
     object_anchor: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # hand frame, scales with the hand
     object_offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # × object radius, added to the anchor
-    substeps: int = 6  # physics sub-steps per 10 ms control step (stability depends on the hand)
     # How the model PyBullet loads is simplified (docs/physics.md, "the faster physics"); the defaults
     # here are the unsimplified model, conf/hand/*.yaml choose.
     held_as: str = "motor"  # held joints: fixed (frozen into the model) | motor (position motors)
@@ -93,7 +92,6 @@ class ControllerConfig:
     gravity: list[float] = field(default_factory=lambda: [0.0, 0.0, -9.81])
     max_joint_velocity: float = 90.0  # rad/s; above it the physics is called diverged (Bullet clamps at 100)
     max_range_excursion_deg: float = 10.0  # a DOF this far past its range: diverged too
-    solver_iterations: int = 50
 
 
 @dataclass
@@ -105,26 +103,40 @@ class TaskConfig:
 
 
 @dataclass
+class PyBulletConfig:
+    """PyBullet's own settings (conf/physics/pybullet.yaml; docs/physics.md): its step is
+    controller.control_dt / substeps[hand], its constraint solver runs solver_iterations."""
+    substeps: dict[str, int] = MISSING  # hand name → physics steps per control period
+    solver_iterations: int = 50
+
+
+@dataclass
+class MujocoConfig:
+    """MuJoCo's own settings (conf/physics/mujoco.yaml; docs/physics.md, "MuJoCo")."""
+    timestep: dict[str, float] = MISSING  # hand name → s, the physics step (divides control_dt)
+    integrator: str = MISSING  # Euler | implicit | implicitfast | RK4
+    solver: str = MISSING  # Newton | CG | PGS
+    iterations: int = MISSING  # constraint solver iterations
+    ls_iterations: int = MISSING  # line-search iterations
+    tolerance: float = MISSING  # solver tolerance
+    cone: str = MISSING  # pyramidal | elliptic friction cone
+    impratio: float = MISSING  # frictional-to-normal impedance ratio
+    solref: list[float] = MISSING  # contact [time constant s, damping ratio]
+    solimp: list[float] = MISSING  # contact impedance [d0, dwidth, width m, midpoint, power]
+    equality_solref: list[float] = MISSING  # couplings and held joints, [time constant s, damping ratio]
+    equality_solimp: list[float] = MISSING  # their impedance [d0, dwidth, width, midpoint, power]
+    limit_solref: list[float] = MISSING  # the joints' range limits, [time constant s, damping ratio]
+    hinge_friction_solref: list[float] = MISSING  # the object hinge's friction loss, [time constant s, damping ratio]
+    hinge_friction_solimp: list[float] = MISSING  # its impedance [d0, dwidth, width, midpoint, power]
+
+
+@dataclass
 class PhysicsConfig:
-    """The engine (conf/physics/): `pybullet` (the default) or `mujoco`. The other keys are MuJoCo's own
-    (conf/physics/mujoco.yaml says why each has its value); under PyBullet they stay None, and a value
-    given there is refused (cpg_lab/sim/engines.py)."""
+    """The engine (conf/physics/): `pybullet` (the default) or `mujoco`, and that engine's own settings
+    under its name; the other engine's node stays None, and one given is refused (cpg_lab/sim/engines.py)."""
     engine: str = "pybullet"
-    timestep: Optional[dict[str, float]] = None  # hand name → s, MuJoCo's physics step (divides control_dt)
-    integrator: Optional[str] = None  # Euler | implicit | implicitfast | RK4
-    solver: Optional[str] = None  # Newton | CG | PGS
-    iterations: Optional[int] = None  # constraint solver iterations
-    ls_iterations: Optional[int] = None  # line-search iterations
-    tolerance: Optional[float] = None  # solver tolerance
-    cone: Optional[str] = None  # pyramidal | elliptic friction cone
-    impratio: Optional[float] = None  # frictional-to-normal impedance ratio
-    solref: Optional[list[float]] = None  # contact [time constant s, damping ratio]
-    solimp: Optional[list[float]] = None  # contact impedance [d0, dwidth, width m, midpoint, power]
-    equality_solref: Optional[list[float]] = None  # couplings and held joints, [time constant s, damping ratio]
-    equality_solimp: Optional[list[float]] = None  # their impedance [d0, dwidth, width, midpoint, power]
-    limit_solref: Optional[list[float]] = None  # the joints' range limits, [time constant s, damping ratio]
-    hinge_friction_solref: Optional[list[float]] = None  # the object hinge's friction loss, [time constant s, damping ratio]
-    hinge_friction_solimp: Optional[list[float]] = None  # its impedance [d0, dwidth, width, midpoint, power]
+    pybullet: Optional[PyBulletConfig] = None
+    mujoco: Optional[MujocoConfig] = None
 
 
 @dataclass

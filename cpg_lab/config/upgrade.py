@@ -4,7 +4,11 @@ What moved or went since, each a key of the saved config (plain data: .hydra/con
 checkpoint's identity):
 - `task.max_size` is `learner.input.max_size`: the size that turns every unit of the learner's input
   code on (Section 2.2.1) belongs to the code the learner proposes from, not to the task;
-- `controller.name` is gone: it named the one controller, the PD law, and nothing read it.
+- `controller.name` is gone: it named the one controller, the PD law, and nothing read it;
+- each engine's own settings are under its name: PyBullet's `hand.substeps` is
+  `physics.pybullet.substeps.<hand>` and `controller.solver_iterations` is
+  `physics.pybullet.solver_iterations` (under MuJoCo they were 0, "not used", and go); MuJoCo's
+  `physics.<key>` is `physics.mujoco.<key>`.
 A config already on today's schema comes back unchanged.
 """
 from __future__ import annotations
@@ -14,6 +18,9 @@ from typing import Any
 
 MOVED = {"task.max_size": "learner.input.max_size"}
 REMOVED = ("controller.name",)
+MUJOCO_KEYS = ("timestep", "integrator", "solver", "iterations", "ls_iterations", "tolerance", "cone", "impratio",
+               "solref", "solimp", "equality_solref", "equality_solimp", "limit_solref", "hinge_friction_solref",
+               "hinge_friction_solimp")   # physics.<key> before the engines' settings had their own nodes
 _ABSENT = object()
 
 
@@ -43,4 +50,25 @@ def upgraded(saved: dict) -> dict:
             _put(out, new, value)
     for key in REMOVED:
         _pop(out, key)
+    _engine_settings(out)
     return out
+
+
+def _engine_settings(out: dict) -> None:
+    """The engines' own settings moved under physics.pybullet / physics.mujoco (see above)."""
+    substeps, iterations = _pop(out, "hand.substeps"), _pop(out, "controller.solver_iterations")
+    physics = out.get("physics") if isinstance(out.get("physics"), dict) else None
+    engine = (physics or {}).get("engine") or "pybullet"
+    if engine == "pybullet":
+        hand = (out.get("hand") or {}).get("name") if isinstance(out.get("hand"), dict) else None
+        if substeps is not _ABSENT and hand is not None:
+            _put(out, f"physics.pybullet.substeps.{hand}", substeps)
+        if iterations is not _ABSENT:
+            _put(out, "physics.pybullet.solver_iterations", iterations)
+    if physics is not None:
+        moved = {k: physics.pop(k) for k in MUJOCO_KEYS if k in physics}
+        moved = {k: v for k, v in moved.items() if v is not None}   # null: "not this engine's"
+        if moved:
+            _put(out, "physics.mujoco", {})
+            for k, v in moved.items():
+                out["physics"]["mujoco"].setdefault(k, v)

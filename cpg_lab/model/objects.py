@@ -64,9 +64,10 @@ def validate_object(obj_cfg) -> None:
 
 
 def physics_step(cfg) -> float:
-    """PyBullet's physics step (s) of a composed run config: controller.control_dt / hand.substeps, the
-    step it takes the hand and the object through (and the damper's stability depends on)."""
-    return cfg.controller.control_dt / int(cfg.hand.substeps)
+    """PyBullet's physics step (s) of a composed run config: controller.control_dt /
+    physics.pybullet.substeps.<hand>, the step it takes the hand and the object through (and the damper's
+    stability depends on)."""
+    return cfg.controller.control_dt / int(cfg.physics.pybullet.substeps[str(cfg.hand.name)])
 
 
 def damping_step(hinge_damping: float, inertia: float, physics_dt: float) -> float:
@@ -92,8 +93,9 @@ def validate_hinge(obj_cfg, inertia: float, physics_dt: float) -> None:
         limit = MAX_DAMPING_STEP * inertia / physics_dt
         raise ConfigError(
             f"object.hinge_damping={obj_cfg.hinge_damping}: dt·c/I = {x:.3g} on {obj_cfg.name} (I = {inertia:.3g} "
-            f"kg·m²) at the {physics_dt * 1e3:g} ms physics step (controller.control_dt / hand.substeps) exceeds "
-            f"{MAX_DAMPING_STEP}: use object.hinge_damping ≤ {limit:.3g}, more hand.substeps, or object.hinge_friction")
+            f"kg·m²) at the {physics_dt * 1e3:g} ms physics step (controller.control_dt / physics.pybullet.substeps) exceeds "
+            f"{MAX_DAMPING_STEP}: use object.hinge_damping ≤ {limit:.3g}, more physics.pybullet.substeps, or "
+            "object.hinge_friction")
 
 
 @dataclass(frozen=True)

@@ -8,40 +8,30 @@ chosen: a MuJoCo run needs no PyBullet, a PyBullet run no MuJoCo.
 """
 from __future__ import annotations
 
-from dataclasses import fields
-
 from omegaconf import OmegaConf
 
 from cpg_lab.config.errors import ConfigError
-from cpg_lab.config.schema import PhysicsConfig
 
 ENGINES = ("pybullet", "mujoco")
-# MuJoCo's keys of the physics node: every field but the engine's name (null under PyBullet).
-MUJOCO_KEYS = tuple(f.name for f in fields(PhysicsConfig) if f.name != "engine")
-# PyBullet's own keys in other nodes: conf/physics/mujoco.yaml sets them to 0 ("not used").
-PYBULLET_KEYS = ("hand.substeps", "controller.solver_iterations")
 
 
 def check_physics(cfg) -> str:
-    """The engine's name, once the physics node agrees with it (ConfigError otherwise)."""
+    """The engine's name, once the physics node holds that engine's settings and no other's (ConfigError
+    otherwise)."""
     engine = OmegaConf.select(cfg, "physics.engine", default="pybullet")
     if engine not in ENGINES:
         raise ConfigError(f"physics.engine={engine!r}: use one of {', '.join(ENGINES)} (physics=NAME, conf/physics/)")
-    physics = cfg.physics if "physics" in cfg else {}
-    if engine == "pybullet":
-        for key in MUJOCO_KEYS:
-            if physics.get(key) is not None:
-                raise ConfigError(f"physics.{key}={physics.get(key)} is MuJoCo's (conf/physics/mujoco.yaml), "
-                                  f"not used by PyBullet: drop it, or run with physics=mujoco")
-        return engine
-    for key in PYBULLET_KEYS:
-        value = OmegaConf.select(cfg, key)
-        if value != 0:
-            raise ConfigError(f"{key}={value} is PyBullet's, not used by MuJoCo (its step is physics.timestep): "
-                              f"drop it, or run with physics=pybullet")
-    for key in MUJOCO_KEYS:
-        if physics.get(key) is None:
-            raise ConfigError(f"physics.{key} is not set: physics=mujoco needs every key of conf/physics/mujoco.yaml")
+    for other in ENGINES:
+        if other != engine and OmegaConf.select(cfg, f"physics.{other}", default=None) is not None:
+            raise ConfigError(f"physics.{other} holds {other}'s settings, not used by {engine}: drop them, or run "
+                              f"with physics={other}")
+    own = OmegaConf.select(cfg, f"physics.{engine}", default=None)
+    if own is None:
+        raise ConfigError(f"physics.{engine} is not set: physics={engine} composes it (conf/physics/{engine}.yaml)")
+    missing = sorted(OmegaConf.missing_keys(own)) if OmegaConf.is_config(own) else []
+    if missing:
+        raise ConfigError(f"physics.{engine}.{missing[0]} is not set: physics={engine} needs every key of "
+                          f"conf/physics/{engine}.yaml")
     return engine
 
 

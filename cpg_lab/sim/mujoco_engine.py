@@ -8,7 +8,7 @@ reading, docs/physics.md), with g(q) as MuJoCo's gravity compensation of the han
 implicitfast integrator takes the −Kd q̇ term implicitly. Coupled joints and held joints are joint
 equality constraints, the object's hinge a MuJoCo hinge with `damping` (object.hinge_damping) and
 `frictionloss` (object.hinge_friction, a Coulomb torque in N·m), its friction row as hard as MuJoCo
-allows (physics.hinge_friction_solref, physics.hinge_friction_solimp), so that it holds below its bound
+allows (physics.mujoco.hinge_friction_solref, physics.mujoco.hinge_friction_solimp), so that it holds below its bound
 as PyBullet's does (docs/physics.md, "MuJoCo").
 
 Pictures are drawn through PyBullet's renderer where PyBullet is installed (a PyBullet scene built from
@@ -76,8 +76,8 @@ class MujocoEngine:
     @classmethod
     def of(cls, cfg, gui: bool = False) -> "MujocoEngine":
         """Built from a composed run config: its scene and the `physics` node (MuJoCo's own settings)."""
-        ctrl, hand_cfg, phys = cfg.controller, cfg.hand, cfg.physics
-        key = f"physics.timestep.{hand_cfg.name}"
+        ctrl, hand_cfg, phys = cfg.controller, cfg.hand, cfg.physics.mujoco
+        key = f"physics.mujoco.timestep.{hand_cfg.name}"
         dt = phys.timestep.get(str(hand_cfg.name))
         if dt is None:
             raise ConfigError(f"{key} is not set: give the {hand_cfg.name} hand its MuJoCo step "
@@ -87,7 +87,7 @@ class MujocoEngine:
         for name, options in (("integrator", INTEGRATORS), ("solver", ("newton", "cg", "pgs")),
                               ("cone", ("pyramidal", "elliptic"))):
             if str(phys[name]).lower() not in options:
-                raise ConfigError(f"physics.{name}={phys[name]!r}: use one of {', '.join(options)}")
+                raise ConfigError(f"physics.mujoco.{name}={phys[name]!r}: use one of {', '.join(options)}")
         validate_object(cfg.object)
         return cls(Scene.of(cfg), phys, float(dt), key, gui)
 

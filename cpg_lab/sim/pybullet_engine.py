@@ -1,7 +1,7 @@
 """The scene on PyBullet (the default engine): one client (cpg_lab/sim/client.py), the hand's URDF
 model, the object on its hinge, and Eq 13 as explicit joint torque recomputed at every physics
-sub-step (docs/physics.md). Its own settings: `hand.substeps` physics steps per control period and
-`controller.solver_iterations`.
+sub-step (docs/physics.md). Its own settings (`physics.pybullet`): `substeps.<hand>` physics steps per
+control period and `solver_iterations`.
 
 The hinge's Coulomb friction is a velocity motor at target 0 whose force is capped at
 `object.hinge_friction`, so it stops the object and holds it without overshoot at any step; its
@@ -91,18 +91,23 @@ class PyBulletEngine:
 
     @classmethod
     def of(cls, cfg, gui: bool = False) -> "PyBulletEngine":
-        """Built from a composed run config: its scene and PyBullet's own two settings."""
-        ctrl = cfg.controller
-        if not ctrl.control_dt > 0 or cfg.hand.substeps < 1:
-            raise ConfigError(f"controller.control_dt={ctrl.control_dt}, hand.substeps={cfg.hand.substeps}: "
+        """Built from a composed run config: its scene and PyBullet's own two settings (physics.pybullet)."""
+        ctrl, own, key = cfg.controller, cfg.physics.pybullet, f"physics.pybullet.substeps.{cfg.hand.name}"
+        substeps = own.substeps.get(str(cfg.hand.name))
+        if substeps is None:
+            raise ConfigError(f"{key} is not set: give the {cfg.hand.name} hand its PyBullet sub-steps "
+                              "(conf/physics/pybullet.yaml)")
+        if not ctrl.control_dt > 0 or substeps < 1:
+            raise ConfigError(f"controller.control_dt={ctrl.control_dt}, {key}={substeps}: "
                               "need control_dt > 0 and at least one sub-step")
-        return cls(Scene.of(cfg), int(cfg.hand.substeps), int(ctrl.solver_iterations), gui)
+        return cls(Scene.of(cfg), int(substeps), int(own.solver_iterations), gui, key)
 
-    def __init__(self, scene: Scene, substeps: int, solver_iterations: int, gui: bool = False):
+    def __init__(self, scene: Scene, substeps: int, solver_iterations: int, gui: bool = False,
+                 substeps_key: str = "physics.pybullet.substeps"):
         self.scene, self.cfg, hand = scene, scene.cfg, scene.hand
         self.substeps = substeps
         self.physics_dt = scene.control_dt / substeps
-        self.step_advice = (f"lower the physics step (raise hand.substeps, now {substeps}) or raise "
+        self.step_advice = (f"lower the physics step (raise {substeps_key}, now {substeps}) or raise "
                             "controller.armature_factor")
         self.client = c = make_client(self.physics_dt, list(scene.gravity), solver_iterations, gui)
         with closed_on_failure(self):  # the client is made: it is closed if the rest fails
