@@ -23,7 +23,7 @@ from cpg_lab.names import cpg_label, hand_label
 from cpg_lab.records import RESULT, REWARD, TRIAL, read_trials
 
 from .markdown import table as markdown_table
-from .statistics import t_quantile
+from .statistics import contrast
 
 ENGINE = "mujoco"
 SEEDS = (0, 1, 2)
@@ -93,11 +93,10 @@ def compared(table: pd.DataFrame) -> pd.DataFrame:
 def interval(values) -> tuple[float, float, float]:
     """(mean, lower, upper): the 95% t interval of the mean over seeds; NaN bounds under 2 seeds."""
     v = np.asarray(values, dtype=float)
-    mean = float(v.mean()) if len(v) else math.nan
-    if len(v) < 2:
-        return mean, math.nan, math.nan
-    half = t_quantile(0.975, len(v) - 1) * float(v.std(ddof=1)) / math.sqrt(len(v))
-    return mean, mean - half, mean + half
+    if not len(v):
+        return math.nan, math.nan, math.nan
+    c = contrast([1.0], [v.mean()], [v.std(ddof=1) if len(v) > 1 else math.nan], [len(v)])   # one group: df n − 1
+    return c["mean"], c["ci_lo"], c["ci_hi"]
 
 
 def final_table(runs: pd.DataFrame) -> pd.DataFrame:

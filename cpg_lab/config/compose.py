@@ -11,7 +11,7 @@ from typing import Iterable, Sequence
 from omegaconf import DictConfig, OmegaConf
 
 from cpg_lab.config.errors import ConfigError
-from cpg_lab.config.schema import check_keys, register_configs
+from cpg_lab.config.schema import ENGINES, check_keys, register_configs
 
 PROJECT_ROOT = Path(__file__).resolve().parents[2]
 CONF = PROJECT_ROOT / "conf"
@@ -105,16 +105,17 @@ def _with_values(base: DictConfig, values: list) -> DictConfig:
     return cfg
 
 
-ENGINE_NODES = ("physics.pybullet", "physics.mujoco")   # each engine's own settings (cpg_lab/config/schema.py)
+def other_engine_error(other: str, engine: str, drop: str) -> ConfigError:
+    """The one line for a setting of `other` engine given to a run of `engine`."""
+    return ConfigError(f"physics.{other} holds {other}'s settings, not used by {engine}: drop {drop}, or run "
+                       f"with physics={other}")
 
 
 def refuse_other_engine(cfg: DictConfig, key: str) -> None:
     """ConfigError where `key` sets a setting of an engine the config does not run (its node unset)."""
-    for node in ENGINE_NODES:
-        if key.startswith(node + ".") and OmegaConf.select(cfg, node, default=None) is None:
-            other, engine = node.split(".")[1], OmegaConf.select(cfg, "physics.engine", default="pybullet")
-            raise ConfigError(f"{node} holds {other}'s settings, not used by {engine}: drop {key}, or run "
-                              f"with physics={other}")
+    for other in ENGINES:
+        if key.startswith(f"physics.{other}.") and OmegaConf.select(cfg, f"physics.{other}", default=None) is None:
+            raise other_engine_error(other, OmegaConf.select(cfg, "physics.engine", default="pybullet"), key)
 
 
 def first_of_each_sweep(overrides: Sequence[str]) -> list[str]:

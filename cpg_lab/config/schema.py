@@ -130,6 +130,9 @@ class MujocoConfig:
     hinge_friction_solimp: list[float] = MISSING  # its impedance [d0, dwidth, width, midpoint, power]
 
 
+ENGINES = ("pybullet", "mujoco")   # physics.engine's values; each engine's settings are physics.<engine>
+
+
 @dataclass
 class PhysicsConfig:
     """The engine (conf/physics/): `pybullet` (the default) or `mujoco`, and that engine's own settings

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from omegaconf import OmegaConf
 
+from cpg_lab.config.compose import other_engine_error
 from cpg_lab.config.errors import ConfigError
-
-ENGINES = ("pybullet", "mujoco")
+from cpg_lab.config.schema import ENGINES
 
 
 def check_physics(cfg) -> str:
@@ -23,8 +23,7 @@ def check_physics(cfg) -> str:
         raise ConfigError(f"physics.engine={engine!r}: use one of {', '.join(ENGINES)} (physics=NAME, conf/physics/)")
     for other in ENGINES:
         if other != engine and OmegaConf.select(cfg, f"physics.{other}", default=None) is not None:
-            raise ConfigError(f"physics.{other} holds {other}'s settings, not used by {engine}: drop them, or run "
-                              f"with physics={other}")
+            raise other_engine_error(other, engine, f"physics.{other}")
     own = OmegaConf.select(cfg, f"physics.{engine}", default=None)
     if own is None:
         raise ConfigError(f"physics.{engine} is not set: physics={engine} composes it (conf/physics/{engine}.yaml)")
