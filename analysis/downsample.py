@@ -1,4 +1,4 @@
-"""Small copies of finished runs, for committing under analysis/reference/ (docs/analysis.md).
+"""Small copies of finished runs, for committing under results/ (docs/analysis.md).
 
 A 5000-trial run folder holds ~1.2 MB of trials plus its checkpoint and rollouts; the paper grid is
 216 of them. The reference copy of a run keeps what the figures and tables need and is read by
@@ -73,11 +73,14 @@ def _float32(df: pd.DataFrame) -> pd.DataFrame:
 
 def _write_parquet(df: pd.DataFrame, path: Path) -> None:
     """Lossless; float columns byte-stream-split (each value's bytes grouped by position, so that the
-    slowly varying sign and exponent bytes compress): a run's copy is ~25% smaller than zstd alone."""
-    table = pa.Table.from_pandas(df, preserve_index=False)
+    slowly varying sign and exponent bytes compress), and none of the per-file metadata that the plain
+    columns read back without (pandas' and Arrow's schema copies, page statistics): a run's copy is
+    ~45% smaller than zstd alone (docs/analysis.md, "Committed copies")."""
+    table = pa.Table.from_pandas(df, preserve_index=False).replace_schema_metadata(None)
     floats = [f.name for f in table.schema if pa.types.is_floating(f.type)]
     pq.write_table(table, path, use_dictionary=[f.name for f in table.schema if f.name not in floats],
-                   column_encoding={c: "BYTE_STREAM_SPLIT" for c in floats}, **PARQUET)
+                   column_encoding={c: "BYTE_STREAM_SPLIT" for c in floats}, write_statistics=False,
+                   store_schema=False, **PARQUET)
 
 
 def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last") -> bool:

@@ -1,9 +1,9 @@
-"""python -m analysis.falls [ROOT] [--window 50] [--csv FILE]: the runs that fell, counted over every run
-folder under ROOT (default analysis/reference), per experiment.
+"""python -m analysis.falls [ROOT ...] [--window 50] [--csv FILE]: the runs that fell, counted over every run
+folder under the ROOTs (default: the committed ones, results/ and analysis/reference/), per experiment.
 
 A run fell when its final reward ended below a tenth of the peak of its moving average
 (learning_speed.fall: ``FELL_FRACTION`` of the peak of the ``--window``-trial moving average). An
-experiment is a folder directly under ROOT (analysis/reference/README.md names them); each is read on
+experiment is a folder directly under ROOT (results/README.md names them); each is read on
 its own, so a run committed in two of them counts in both, and once in the total (runs with the same
 numbers: loading.same_numbers_key). Only finished runs on one object can fall (``counted``); the others
 — unfinished, or trained across objects — are listed as ``not_counted``.
@@ -21,7 +21,8 @@ from .learning_speed import FELL_FRACTION, run_speed_table
 from .loading import NoRunsError, load_runs, same_numbers_key
 from .markdown import table as markdown_table
 
-ROOT = Path(__file__).resolve().parent / "reference"
+_REPO = Path(__file__).resolve().parents[1]
+ROOTS = (_REPO / "results", _REPO / "analysis" / "reference")  # where runs are committed (results/README.md)
 COLUMNS = ["experiment", "runs", "counted", "not_counted", "fell", "fallen"]
 TOTAL = "all (each run once)"
 
@@ -46,11 +47,14 @@ def fall_counts(per_run: dict[str, pd.DataFrame], loaded: dict[str, int]) -> pd.
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
-def experiment_speed_tables(root: Path, window: int = 50) -> tuple[dict[str, pd.DataFrame], dict[str, int]]:
+def experiment_speed_tables(roots, window: int = 50) -> tuple[dict[str, pd.DataFrame], dict[str, int]]:
     """(experiment → its run_speed_table with ``identity``, experiment → runs loaded) of every folder
-    under ``root`` holding run folders, in name order."""
+    directly under a root (one root or several) holding run folders, in name order."""
+    roots = [Path(roots)] if isinstance(roots, (str, Path)) else [Path(r) for r in roots]
     per_run, loaded = {}, {}
-    for d in sorted(p for p in Path(root).iterdir() if p.is_dir()):
+    for d in sorted((p for r in roots for p in r.iterdir() if p.is_dir()), key=lambda p: p.name):
+        if d.name in loaded:
+            raise ValueError(f"two experiments named {d.name!r} under {', '.join(map(str, roots))}")
         try:
             runs = load_runs(d, quiet=True)
         except NoRunsError:
@@ -73,16 +77,23 @@ def to_markdown(counts: pd.DataFrame, window: int) -> str:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m analysis.falls", description=__doc__.splitlines()[0])
-    p.add_argument("root", nargs="?", default=str(ROOT), help="folder whose sub-folders are the experiments")
+    p.add_argument("roots", nargs="*", help="folders whose sub-folders are the experiments (default: "
+                   "results/ and analysis/reference/)")
     p.add_argument("--window", type=int, default=50, help="moving-average window, trials (50)")
     p.add_argument("--csv", help="also write the counts to this CSV file")
     a = p.parse_args(argv)
-    if not Path(a.root).is_dir():
-        print(f"analysis.falls: {a.root}: no such folder", file=sys.stderr)
+    roots = a.roots or [str(r) for r in ROOTS if r.is_dir()]
+    for root in roots:
+        if not Path(root).is_dir():
+            print(f"analysis.falls: {root}: no such folder", file=sys.stderr)
+            return 2
+    try:
+        per_run, loaded = experiment_speed_tables(roots, a.window)
+    except ValueError as err:
+        print(f"analysis.falls: {err}", file=sys.stderr)
         return 2
-    per_run, loaded = experiment_speed_tables(Path(a.root), a.window)
     if not per_run:
-        print(f"analysis.falls: no run folders under {a.root}", file=sys.stderr)
+        print(f"analysis.falls: no run folders under {' '.join(roots)}", file=sys.stderr)
         return 2
     counts = fall_counts(per_run, loaded)
     print(to_markdown(counts, a.window), end="")

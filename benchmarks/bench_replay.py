@@ -4,7 +4,7 @@ each beside the bare re-simulation (one Simulation.run_trial of the rollout's q_
     python benchmarks/bench_replay.py [--run RUN_DIR] [--strides 3,1] [--formats gif,mp4] [--repeat 3]
 
 The default run is a committed one whose rollouts carry their parameters (the iCub, small sphere,
-CPG-H; analysis/reference/physics_study). The render is `python -m cpg_lab.replay`'s: 800 × 600,
+CPG-H; results/physics_study). The render is `python -m cpg_lab.replay`'s: 800 × 600,
 a frame every `stride` steps. Wall and CPU seconds are printed: the CPU time of this process is its one
 core's share (MP4's encoder runs in a child process: its time is in the wall only).
 """
@@ -26,7 +26,7 @@ from cpg_lab.replay.video import mp4_writer_missing  # noqa: E402
 from cpg_lab import records  # noqa: E402
 from cpg_lab.sim.engines import make_simulation  # noqa: E402
 
-RUN = ROOT / "analysis/reference/physics_study/physics_study_default/cpg=H,hand=icub,object=sphere_small,seed=1,trials=1000"
+RUN = ROOT / "results/physics_study/physics_study_default/cpg=H,hand=icub,object=sphere_small,seed=1,trials=1000"
 
 
 def timed(fn, repeat: int) -> tuple[float, float]:

@@ -1,6 +1,6 @@
 """What a finished sweep cost: per experiment × hand, runs, core-hours, seconds per run, and the wall
 time on N cores — from the runs' own result.json (``wall_time_s``: the run's time in its trial loop,
-summed over resumes), so it also reads the small reference copies committed under analysis/reference/.
+summed over resumes), so it also reads the small reference copies committed under results/ (and analysis/reference/).
 
     python benchmarks/grid_cost.py analysis/reference/paper_grid [--cores 2] [--seeds 5]
 

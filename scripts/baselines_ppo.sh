@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # The PPO baseline's runs (docs/baselines.md): both hands × small sphere and large cube on MuJoCo, seeds
 # SEEDS (default 0 1 2), TRIALS each (default 5000), JOBS at a time (default 2). Needs the [baselines] extra.
-#   scripts/baselines_ppo.sh [REF]      REF (default analysis/reference/baselines/ppo): where finished runs are kept
+#   scripts/baselines_ppo.sh [REF]      REF (default results/baselines/ppo): where finished runs are kept
 # A finished run (under OUTPUT_DIR/baselines/ppo or REF) is skipped; an unfinished one starts again.
 set -uo pipefail
 cd "$(dirname "$0")/.."
-REF=${1:-analysis/reference/baselines/ppo}
+REF=${1:-results/baselines/ppo}
 PY=${PYTHON:-python}
 OUT=${OUTPUT_DIR:-outputs}/baselines/ppo
 jobs=()

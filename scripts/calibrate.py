@@ -4,8 +4,8 @@ criteria from the finger probe (random index rhythms, the thumb parked, no learn
     python scripts/calibrate.py [--hands icub dlr] [--samples 150] [--out outputs/calibration]
     python scripts/calibrate.py --hands icub --frictions 0.01 0.03        # a part (another process, say)
     python scripts/calibrate.py --set physics=mujoco                      # on MuJoCo: outputs/calibration_mujoco
-    python scripts/calibrate.py --report analysis/reference/calibration     # criteria from saved trials
-    python scripts/calibrate.py --report analysis/reference/calibration_mujoco --against analysis/reference/calibration
+    python scripts/calibrate.py --report results/calibration     # criteria from saved trials
+    python scripts/calibrate.py --report results/calibration_mujoco --against results/calibration
 
 Writes trials_<hands>[_<frictions>].csv, a cell at a time (one row per trial: friction, hand, object, rhythm, |rotation|, coast share,
 contact shares, engine) and prints the criteria per friction value and the choice they make. `--set`

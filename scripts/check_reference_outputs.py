@@ -1,5 +1,5 @@
-"""python scripts/check_reference_outputs.py [--update]: `python -m analysis analysis/reference/free_hinge`
-into a temporary folder, its files compared with analysis/reference/free_hinge_outputs.sha256.
+"""python scripts/check_reference_outputs.py [--update]: `python -m analysis results/free_hinge`
+into a temporary folder, its files compared with results/free_hinge_outputs.sha256.
 
 Prints the wall time and every file that differs, is missing or is new; exits 1 on any difference.
 SOURCE_DATE_EPOCH=0 pins the date matplotlib writes into PDF files, so that every file, PDFs
@@ -17,8 +17,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-GRID = ROOT / "analysis" / "reference" / "free_hinge"
-LIST = ROOT / "analysis" / "reference" / "free_hinge_outputs.sha256"
+GRID = ROOT / "results" / "free_hinge"
+LIST = ROOT / "results" / "free_hinge_outputs.sha256"
 
 
 def checksums(folder: Path) -> dict[str, str]:

@@ -1,7 +1,7 @@
 """The size law on the finger probe (no learner): the calibration's best index rhythms again, each rollout
 taken apart into the terms of analysis/size_law.py, and the size exponents per hand.
 
-    python scripts/size_law_probe.py [--calibration analysis/reference/calibration] [--top 15] [--set physics=mujoco]
+    python scripts/size_law_probe.py [--calibration results/calibration] [--top 15] [--set physics=mujoco]
 
 From the committed probe trials (docs/calibration.md) at the calibrated friction, per hand × object, the
 `--top` index rhythms that turned the object farthest are run again on the real simulation with full
@@ -69,7 +69,7 @@ def law_rows(rhythms: pd.DataFrame, overrides) -> pd.DataFrame:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--calibration", default=str(ROOT / "analysis" / "reference" / "calibration"))
+    ap.add_argument("--calibration", default=str(ROOT / "results" / "calibration"))
     ap.add_argument("--top", type=int, default=15)
     ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="config overrides (as run.py's)")
     ap.add_argument("--out")

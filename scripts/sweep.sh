@@ -3,6 +3,7 @@
 #   scripts/sweep.sh REF EXPERIMENT...       e.g. scripts/sweep.sh analysis/reference/paper_grid paper_dlr paper_icub
 #   SEEDS="0 1 2" (default)  JOBS=2 (default)  PYTHON=.venv/bin/python (default: python)
 #   OUTPUT_DIR=outputs (default; paths.output_dir: the sweeps go to OUTPUT_DIR/multirun/<experiment>)
+#   EVERY=25 (default): trials per row of the small copies in REF (python -m analysis.downsample --every)
 # Seed by seed (`-m seed=S` overrides the experiment's seed list), so that a partial sweep already
 # covers every cell. Run it again and it skips finished runs and continues interrupted ones from their
 # checkpoints. A sweep that fails (one of its runs stopped with an error) is reported and the next one
@@ -33,7 +34,7 @@ for seed in ${SEEDS:-0 1 2}; do
     while IFS= read -r f; do
       echo "sweep: $(dirname "$f") stopped: $(cat "$f")" >&2; failed=1
     done < <(find "$OUT/multirun/$exp" -name failed.txt 2>/dev/null | sort)
-    "$PY" -m analysis.downsample "$OUT/multirun/$exp" --to "$REF"
+    "$PY" -m analysis.downsample "$OUT/multirun/$exp" --to "$REF" --every "${EVERY:-25}"
   done
 done
 exit $failed

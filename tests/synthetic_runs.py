@@ -1,7 +1,7 @@
 """Write synthetic run folders exactly per docs/architecture.md "Outputs".
 
 Used by tests/test_analysis.py and benchmarks/bench_analysis.py (``python tests/synthetic_runs.py
-OUT_DIR`` writes a sweep). analysis/reference holds real runs, not these.
+OUT_DIR`` writes a sweep). results/ holds real runs, not these.
 
 The numbers are made up (learning curves that rise towards the paper's final rewards,
 oscillator-like rollouts around the object) but every file, column name and config key is

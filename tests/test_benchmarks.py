@@ -20,7 +20,7 @@ CASES = {
     "bench_run_loop": (["--trials", "4", "--rounds", "2"], "run-loop overhead"),
     "bench_analysis": (["--trials", "40"], "load+draw"),
     "bench_checkpoint": (["--trials", "30", "--repeat", "1"], "read npz"),
-    "grid_cost": ([str(ROOT / "analysis" / "reference" / "friction"), "--seeds", "5"], "runs left"),
+    "grid_cost": ([str(ROOT / "results" / "friction"), "--seeds", "5"], "runs left"),
     "bench_replay": (["--strides", "30", "--formats", "gif", "--repeat", "1"], "render gif 300 steps"),
 }
 

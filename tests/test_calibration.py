@@ -98,7 +98,7 @@ def test_a_tiny_calibration_on_mujoco_runs_for_real_on_pybullets_rhythms(tmp_pat
     (["--set", "object.hinge_frictio=1"], "object.hinge_frictio: no such key"),
     (["--set", "physics=mujoco", "physics.pybullet.solver_iterations=3"], "physics.pybullet holds pybullet's settings"),
     (["--frictions", "-0.01"], "no friction below 0"),
-    (["--against", "analysis/reference/calibration"], "--against goes with --report"),
+    (["--against", "results/calibration"], "--against goes with --report"),
     (["--hands", "tiny"], "invalid choice: 'tiny'"),
 ])
 def test_bad_input_is_one_line_and_exit_2(args, needle, capsys):
@@ -129,8 +129,8 @@ def test_the_same_rhythms_on_two_engines_pair_up():
 
 # Each engine's calibrated task, as conf/physics/<engine>.yaml sets it (docs/calibration.md).
 CALIBRATED = {"pybullet": (0.01, "rad"), "mujoco": (0.01, "rad")}
-REFERENCE = {"pybullet": ROOT / "analysis" / "reference" / "calibration",
-             "mujoco": ROOT / "analysis" / "reference" / "calibration_mujoco"}
+REFERENCE = {"pybullet": ROOT / "results" / "calibration",
+             "mujoco": ROOT / "results" / "calibration_mujoco"}
 
 
 @pytest.mark.parametrize("engine", sorted(CALIBRATED))

@@ -46,7 +46,8 @@ def test_nothing_cites_a_document_outside_the_repository():
     assert not OUTSIDE.search("Eq. 13 of the paper (Sect. 3); docs/physics.md")
     hits = []
     for path in tracked("*.py", "*.md", "*.yaml", "*.toml", "*.sh", "*.ipynb", "*.txt", ".ci/*"):
-        if "analysis/reference/" in path.relative_to(ROOT).as_posix() or path == Path(__file__).resolve():
+        if path.relative_to(ROOT).as_posix().startswith(("results/", "analysis/reference/")) \
+                or path == Path(__file__).resolve():
             continue
         for n, line in enumerate(path.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
             if OUTSIDE.search(line):
@@ -54,7 +55,7 @@ def test_nothing_cites_a_document_outside_the_repository():
     assert not hits, "cites what the repository does not hold:\n" + "\n".join(hits)
 
 
-FIGURES = ROOT / "analysis" / "reference" / "paper_grid_figures"
+FIGURES = ROOT / "results" / "paper_grid_figures"
 
 
 @pytest.mark.parametrize("engine, folder", [("MuJoCo", "paper_grid_mujoco"), ("PyBullet", "paper_grid")])
@@ -137,7 +138,7 @@ def test_reproduction_md_pinned_shares_are_the_committed_ones():
     table = first_table_after(REPRODUCTION.read_text(encoding="utf-8"), "| hand | CPG | MuJoCo, calibrated")
     header, rows = cells(table[0]), [cells(r) for r in table[2:]]
     sources = {"MuJoCo": (FIGURES, "mujoco"), "PyBullet": (FIGURES, "pybullet"),
-               "free hinge": (ROOT / "analysis" / "reference" / "free_hinge_figures", "pybullet")}
+               "free hinge": (ROOT / "results" / "free_hinge_figures", "pybullet")}
     hands = {"iCub": "icub", "DLR/HIT II": "dlr", "DLR": "dlr"}
     assert len(header) == 2 + len(sources) and rows
     for col, name in enumerate(header[2:], 2):
@@ -171,12 +172,12 @@ def test_reproduction_md_counts_the_runs_the_committed_tables_read():
 
 
 def test_reproduction_md_falls_are_the_committed_count():
-    """The doc's falls are analysis/reference/falls.csv's (`python -m analysis.falls analysis/reference
-    --csv analysis/reference/falls.csv`), counted on the runs the committed tables read."""
+    """The doc's falls are results/falls.csv's (`python -m analysis.falls --csv results/falls.csv`),
+    counted on the runs the committed tables read."""
     import pandas as pd
     from analysis.falls import TOTAL
     doc = reproduction_prose()
-    falls = pd.read_csv(ROOT / "analysis" / "reference" / "falls.csv").set_index("experiment")
+    falls = pd.read_csv(ROOT / "results" / "falls.csv").set_index("experiment")
     n = runs_the_tables_read()
     for folder, engine in (("paper_grid_mujoco", "mujoco"), ("paper_grid", "pybullet")):
         assert falls.loc[folder, "counted"] == n[engine], f"falls.csv counted {folder} on other runs than the tables"
@@ -189,14 +190,13 @@ def test_reproduction_md_falls_are_the_committed_count():
 
 def test_falls_csv_counts_every_committed_run_folder():
     """falls.csv was counted on the run folders committed now: one row per experiment folder under
-    analysis/reference holding runs, with as many runs as the folder holds (a run committed after the
-    count makes it stale: `python -m analysis.falls analysis/reference --csv analysis/reference/falls.csv`)."""
+    the committed roots holding runs, with as many runs as the folder holds (a run committed after the
+    count makes it stale: `python -m analysis.falls --csv results/falls.csv`)."""
     import pandas as pd
-    from analysis.falls import TOTAL
+    from analysis.falls import ROOTS, TOTAL
     from analysis.loading import find_run_dirs
-    reference = ROOT / "analysis" / "reference"
-    falls = pd.read_csv(reference / "falls.csv").set_index("experiment").drop(TOTAL)
-    committed = {d.name: len(find_run_dirs([d])) for d in reference.iterdir() if d.is_dir()}
+    falls = pd.read_csv(ROOT / "results" / "falls.csv").set_index("experiment").drop(TOTAL)
+    committed = {d.name: len(find_run_dirs([d])) for root in ROOTS for d in root.iterdir() if d.is_dir()}
     committed = {name: n for name, n in committed.items() if n}
     assert falls["runs"].to_dict() == committed, "falls.csv is not the committed runs' count: count them again"
 
@@ -211,11 +211,11 @@ def sweep_runs(experiment: str) -> int:
 
 def test_reproduction_md_factorial_status_is_the_committed_runs():
     """The PyBullet factorial's status in docs/reproduction.md (§1 of "Beyond the paper") is the number
-    of its finished runs committed under analysis/reference/opposition_vs_size: "N of its M runs are
+    of its finished runs committed under results/opposition_vs_size: "N of its M runs are
     committed" (M the experiment's sweep) while it is under way, and no such line once all M are."""
-    folder = ROOT / "analysis" / "reference" / "opposition_vs_size"
+    folder = ROOT / "results" / "opposition_vs_size"
     finished, total = len(list(folder.rglob("result.json"))), sweep_runs("opposition_vs_size")
-    said = re.search(r"(\d+) of its (\d+) runs are committed in `analysis/reference/opposition_vs_size/`",
+    said = re.search(r"(\d+) of its (\d+) runs are committed in `results/opposition_vs_size/`",
                      reproduction_prose())
     if said is None:
         assert finished == total, (
@@ -226,7 +226,7 @@ def test_reproduction_md_factorial_status_is_the_committed_runs():
             f"{finished} of {total} are")
 
 
-BEYOND = ROOT / "analysis" / "reference" / "beyond_figures"
+BEYOND = ROOT / "results" / "beyond_figures"
 FACTORIALS = {   # the doc's name for each size × opposition factorial: its pooled-table row, its committed tables
     "MuJoCo": ("MuJoCo, calibrated hinge", BEYOND / "opposition_vs_size_mujoco"),
     "PyBullet": ("PyBullet, calibrated hinge", BEYOND / "opposition_vs_size"),

@@ -46,7 +46,6 @@ def test_a_run_does_not_change_with_the_blas_kernel(tmp_path, engine):
     pd.testing.assert_frame_equal(default, other, check_exact=True)
 
 
-REFERENCE = ROOT / "analysis" / "reference"
 
 
 def icub_runs_before_exact() -> int:
@@ -65,10 +64,10 @@ def test_committed_twins_made_by_another_sweep_days_later_are_equal_bit_for_bit(
     days apart (some resumed from a checkpoint), is equal in every column of every committed
     trial row and in its final rewards — except where the grid's run predates cpg_lab/exact.py."""
     import json
-    grid = REFERENCE / "paper_grid" / "paper_icub"
+    grid = ROOT / "analysis" / "reference" / "paper_grid" / "paper_icub"
     started = sorted((json.loads(f.read_text())["started_at"], f.parent.name) for f in grid.glob("*/result.json"))
     before_exact = {name for _, name in started[:icub_runs_before_exact()]}
-    twins = sorted((REFERENCE / "opposition_vs_size" / "opposition_vs_size").glob(
+    twins = sorted((ROOT / "results" / "opposition_vs_size" / "opposition_vs_size").glob(
         "cpg=*,hand.scale=1.0,hand.thumb.opposition=active,object=*,seed=*"))
     equal, apart = [], []
     for run in twins:

@@ -18,7 +18,7 @@ from cpg_lab.app.outputs import CHECKPOINT, FIRST_HYDRA, IDENTITY, RunFolder, re
 from cpg_lab.config.upgrade import upgraded
 
 # made before the moves: task.max_size, controller.name, and a per-trial `object` column
-CURRICULUM_RUN = ROOT / "analysis/reference/across_objects/across_objects/cpg=H,curriculum.held_out=sphere_medium,seed=0"
+CURRICULUM_RUN = ROOT / "results/across_objects/across_objects/cpg=H,curriculum.held_out=sphere_medium,seed=0"
 
 
 def earlier(plain: dict) -> dict:

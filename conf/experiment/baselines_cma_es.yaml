@@ -1,7 +1,7 @@
 # @package _global_
 # CMA-ES on CPG-C beside the deep-RL baseline (docs/baselines.md): MuJoCo, both hands' small sphere and
 # large cube, 5000 trials, 3 seeds (12 runs).
-#   scripts/sweep.sh analysis/reference/baselines baselines_cma_es
+#   scripts/sweep.sh results/baselines baselines_cma_es
 defaults:
   - override /learner: cma_es
   - override /cpg: C

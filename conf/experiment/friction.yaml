@@ -7,7 +7,7 @@
 # (the same config and seed: the loader counts such a copy once), so a seed needs only the 0.3 level:
 # 2 hands × 3 objects × 3 CPGs = 18 runs a seed, ~0.8 core-hours:
 #   python run.py +experiment=friction -m seed=0 object.friction=0.3 hydra/launcher=joblib
-#   python -m analysis outputs/multirun/friction analysis/reference/hinge_damping/hinge_damping/*object.hinge_damping=0.0*
+#   python -m analysis outputs/multirun/friction results/hinge_damping/hinge_damping/*object.hinge_damping=0.0*
 experiment_name: friction
 trials: 2000
 hydra:

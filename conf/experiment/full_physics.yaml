@@ -3,7 +3,7 @@
 # sub-step (Eq 13), held joints held by position motors, finger links as a cylinder + a sphere, every link
 # tested against the object (Bullet's 50 solver iterations are the default's too). The default model takes three of the cheaper
 # readings — no gravity, capsules, the contact filter (docs/physics.md, "the faster physics", and the study
-# that chose them). The free-hinge reference runs (analysis/reference/free_hinge) were made on this model,
+# that chose them). The free-hinge reference runs (results/free_hinge) were made on this model,
 # with a g(q) that left out the coupled followers' load.
 #   python run.py +experiment=full_physics
 experiment_name: full_physics  # its own folders: the same overrides on the default model never share one

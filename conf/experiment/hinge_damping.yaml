@@ -8,7 +8,7 @@
 # 1e-2 (where scripts/finger_probe.py finds the paper's reward scale, where a thumb rhythm added to the
 # index's pays and the best trials alternate) is the third level.
 # 2 hands × 3 dampings × 3 objects × 3 CPGs = 54 runs a seed, ~2.3 core-hours:
-#   scripts/sweep.sh analysis/reference/hinge_damping hinge_damping     (SEEDS="0" for one seed)
+#   scripts/sweep.sh results/hinge_damping hinge_damping     (SEEDS="0" for one seed)
 #   python -m analysis outputs/multirun/hinge_damping       (a table section per damping level)
 experiment_name: hinge_damping
 trials: 2000

@@ -7,7 +7,7 @@
 # again at both levels, on the cells of the hinge_damping ablation: both hands × small/large sphere
 # and small cube × CPG-C, -H (CPG-S has one oscillator: nothing to lock) × seeds, 2000 trials.
 # 2 hands × 2 starts × 3 objects × 2 CPGs = 24 runs a seed, ~1.6 core-hours:
-#   scripts/sweep.sh analysis/reference/initial_phase initial_phase   (SEEDS="0" for one seed)
+#   scripts/sweep.sh results/initial_phase initial_phase   (SEEDS="0" for one seed)
 #   python -m analysis outputs/multirun/initial_phase      (a table section per level)
 experiment_name: initial_phase
 trials: 2000

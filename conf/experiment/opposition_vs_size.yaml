@@ -5,10 +5,10 @@
 # active or held at the DLR's 44° (then its abduction is the fourth DOF, as on the DLR).
 # 2 sizes × 2 oppositions × 3 objects × 2 CPGs × 3 seeds = 72 runs of 5000 trials, the paper grid's
 # (72 runs ≈ 9 core-hours on PyBullet). The same factorial on the free hinge at 2000 trials is kept in
-# analysis/reference/free_hinge_opposition_vs_size (+experiment=free_hinge, trials=2000, on the full
+# results/free_hinge_opposition_vs_size (+experiment=free_hinge, trials=2000, on the full
 # physics model: conf/experiment/full_physics.yaml):
 #   python run.py +experiment=opposition_vs_size -m hydra/launcher=joblib
-#   scripts/sweep.sh analysis/reference/opposition_vs_size opposition_vs_size   (seed by seed, resumable)
+#   scripts/sweep.sh results/opposition_vs_size opposition_vs_size   (seed by seed, resumable)
 #   python -m analysis outputs/multirun/opposition_vs_size        (interaction plot + table)
 defaults:
   - override /hand: icub

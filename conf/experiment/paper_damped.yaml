@@ -5,7 +5,7 @@
 # docs/reproduction.md). Both hands × 9 objects × 4 CPGs × seeds, 2000 trials (as the other ablations:
 # the exploration noise reaches its floor at 60% of the trials whatever their number).
 # 72 runs a seed, ~3.4 core-hours:
-#   scripts/sweep.sh analysis/reference/paper_damped paper_damped     (SEEDS="0" for one seed)
+#   scripts/sweep.sh results/paper_damped paper_damped     (SEEDS="0" for one seed)
 #   python -m analysis outputs/multirun/paper_damped
 experiment_name: paper_damped
 trials: 2000
