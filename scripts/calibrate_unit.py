@@ -1,7 +1,7 @@
 """The reward unit's second protocol (docs/calibration.md, "The reward unit, second protocol"): the learned
 final reward on the declared cells, per unit and engine, scored against the paper's scale, and the rule's choice.
 
-    python scripts/calibrate_unit.py analysis/reference/reward_unit results/reward_unit_mujoco \
+    python scripts/calibrate_unit.py results/reward_unit results/reward_unit_mujoco \
         analysis/reference/paper_grid analysis/reference/paper_grid_mujoco
 
 Reads every finished run (result.json) under the folders, keeps those of the protocol's cells, prints one

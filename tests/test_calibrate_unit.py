@@ -122,3 +122,18 @@ def test_the_rad_row_on_the_committed_grid_is_the_analysis_reading(grid, engine)
     loaded = load_runs(dirs, quiet=True).runs
     cells = loaded.groupby(["hand", "cpg"])["final_reward"].mean()
     assert row.runs == cu.RUNS_PER_UNIT and row.G == pytest.approx(np.exp(np.log(cells).mean()), rel=1e-7)
+
+
+PROTOCOL_RUNS = [ROOT / "results" / "reward_unit", ROOT / "results" / "reward_unit_mujoco",
+                 ROOT / "analysis" / "reference" / "paper_grid", ROOT / "analysis" / "reference" / "paper_grid_mujoco"]
+
+
+def test_the_default_unit_is_what_the_rule_chooses_from_the_committed_runs():
+    """The second protocol's rule re-applied to its committed runs, every cell in on both engines, gives
+    the unit conf/config.yaml sets on either engine."""
+    from cpg_lab.config.compose import compose_config
+    scores = cu.unit_scores(cu.read_runs(PROTOCOL_RUNS), cu.paper_scale())
+    assert (scores.runs == cu.RUNS_PER_UNIT).all(), scores
+    unit, why = cu.choose(scores)
+    assert unit is not None, why
+    assert {compose_config([f"physics={e}"]).task.reward_unit for e in cu.ENGINES} == {unit}

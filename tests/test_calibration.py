@@ -127,37 +127,37 @@ def test_the_same_rhythms_on_two_engines_pair_up():
                    "turning_other": 2 * len(here) // 3, "median_ratio": 1.5}
 
 
-# Each engine's calibrated task, as conf/physics/<engine>.yaml sets it (docs/calibration.md).
-CALIBRATED = {"pybullet": (0.01, "rad"), "mujoco": (0.01, "rad")}
+# Each engine's calibrated hinge, as conf/config.yaml sets it (docs/calibration.md); the reward unit is the
+# second protocol's, pooled over both engines (tests/test_calibrate_unit.py checks the default against it).
+FRICTION = {"pybullet": 0.01, "mujoco": 0.01}
 REFERENCE = {"pybullet": ROOT / "results" / "calibration",
              "mujoco": ROOT / "results" / "calibration_mujoco"}
 
 
-@pytest.mark.parametrize("engine", sorted(CALIBRATED))
-def test_each_engines_defaults_are_what_its_committed_calibration_chooses(engine):
-    """The rule re-applied to the committed trials gives the values conf/ composes to."""
+@pytest.mark.parametrize("engine", sorted(FRICTION))
+def test_each_engines_hinge_is_what_its_committed_calibration_chooses(engine):
+    """The rule re-applied to the committed trials gives the friction conf/ composes to."""
     trials = cal.read_trials(REFERENCE[engine])
     assert cal.engines(trials) == [engine] and len(trials) == 150 * 18 * len(cal.FRICTIONS)
     friction, why = cal.choose(cal.criteria(trials))
-    units = cal.reward_unit(trials, friction)
-    cfg = compose_config([f"physics={engine}"])
-    assert (friction, units.loc[units.log_ratio.idxmin(), "unit"]) == CALIBRATED[engine] == \
-        (cfg.object.hinge_friction, cfg.task.reward_unit)
+    assert friction == FRICTION[engine] == compose_config([f"physics={engine}"]).object.hinge_friction
     assert why == "meets H1 and H2 on every cell"
 
 
-@pytest.mark.parametrize("engine", sorted(CALIBRATED))
+@pytest.mark.parametrize("engine", sorted(FRICTION))
 def test_what_a_user_states_wins_over_the_engines_calibration(engine):
     """An explicit override, before or after physics=, an experiment, and the curriculum's objects."""
-    friction, unit = CALIBRATED[engine]
+    friction, unit = FRICTION[engine], compose_config([]).task.reward_unit
     default = compose_config([f"physics={engine}"])
     assert (default.physics.engine, default.object.hinge_friction, default.task.reward_unit) == (engine, friction, unit)
-    for overrides in ([f"physics={engine}", "object.hinge_friction=0.003", "task.reward_unit=turn"],
-                      ["object.hinge_friction=0.003", "task.reward_unit=turn", f"physics={engine}"]):
+    other = next(u for u in ("turn", "rad_per_s") if u != unit)
+    for overrides in ([f"physics={engine}", "object.hinge_friction=0.003", f"task.reward_unit={other}"],
+                      ["object.hinge_friction=0.003", f"task.reward_unit={other}", f"physics={engine}"]):
         cfg = compose_config(overrides)
-        assert (cfg.object.hinge_friction, cfg.task.reward_unit) == (0.003, "turn")
+        assert (cfg.object.hinge_friction, cfg.task.reward_unit) == (0.003, other)
     assert compose_config([f"physics={engine}", "+experiment=free_hinge"]).object.hinge_friction == 0.0
     assert compose_config(["+experiment=free_hinge", f"physics={engine}"]).object.hinge_friction == 0.0
+    assert compose_config([f"physics={engine}", "+experiment=reward_in_rad"]).task.reward_unit == "rad"
     across = compose_config([f"physics={engine}", "+experiment=across_objects"])
     assert {o.hinge_friction for o in across.curriculum.objects.values()} == {friction}
     across = compose_config([f"physics={engine}", "+experiment=across_objects", "object.hinge_friction=0.003"])
@@ -167,7 +167,7 @@ def test_what_a_user_states_wins_over_the_engines_calibration(engine):
 def test_the_default_engine_is_pybullet_on_its_calibration():
     default = compose_config([])
     assert default.physics.engine == "pybullet"
-    assert (default.object.hinge_friction, default.task.reward_unit) == CALIBRATED["pybullet"]
+    assert default.object.hinge_friction == FRICTION["pybullet"]
 
 
 def test_the_engine_groups_set_no_task_or_object_key():
@@ -176,4 +176,5 @@ def test_the_engine_groups_set_no_task_or_object_key():
     for path in sorted((ROOT / "conf" / "physics").glob("*.yaml")):
         assert not {"object", "task"} & set(yaml.safe_load(path.read_text())), path.name
     task = yaml.safe_load((ROOT / "conf" / "config.yaml").read_text())
-    assert (task["object"]["hinge_friction"], task["task"]["reward_unit"]) == CALIBRATED["pybullet"] == CALIBRATED["mujoco"]
+    assert task["object"]["hinge_friction"] == FRICTION["pybullet"] == FRICTION["mujoco"]
+    assert task["task"]["reward_unit"] == compose_config(["physics=mujoco"]).task.reward_unit

@@ -443,9 +443,9 @@ def test_one_command_starts_the_mujoco_grid(tmp_path):
     assert all("-m seed=0" in r for r in runs)
     # the committed MuJoCo copies are restored into this output folder first, then each sweep's copied there
     restores = [c for c in calls if c.startswith("-m analysis.downsample --restore")]
-    assert restores == [f"-m analysis.downsample --restore analysis/reference/paper_grid_mujoco --to {tmp_path}/outputs/multirun"]
+    assert restores == [f"-m analysis.downsample --restore results/paper_grid_mujoco --to {tmp_path}/outputs/multirun"]
     copies = [c for c in calls if c.startswith("-m analysis.downsample") and c not in restores]
-    assert len(copies) == 2 and all(c.endswith("--to analysis/reference/paper_grid_mujoco") for c in copies)
+    assert len(copies) == 2 and all(c.endswith("--to results/paper_grid_mujoco --every 50") for c in copies)
     assert not any("multirun/paper_dlr " in c or "multirun/paper_icub " in c for c in calls)
     bad = subprocess.run(["bash", str(ROOT / "scripts" / "paper_grid.sh")], env={**env, "PHYSICS": "bullet"},
                          capture_output=True, text=True, timeout=60)

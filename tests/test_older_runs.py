@@ -97,16 +97,16 @@ def test_a_checkpoint_of_an_earlier_schema_resumes_and_a_finished_run_skips_quie
 
 
 @pytest.mark.parametrize("run", [
-    "paper_grid/paper_icub/cpg=H,object=sphere_small,seed=0",
-    "paper_grid/paper_dlr/cpg=C,object=cube_large,seed=3",
-    "paper_grid_mujoco/paper_dlr_mujoco/cpg=C,object=cube_large,seed=1",
-    "paper_grid_mujoco/paper_icub_mujoco/cpg=S,object=sphere_medium,seed=4",
-    "reward_unit/reward_unit/cpg=H,hand=icub,object=sphere_small,seed=0,task.reward_unit=turn",
+    "analysis/reference/paper_grid/paper_icub/cpg=H,object=sphere_small,seed=0",
+    "analysis/reference/paper_grid/paper_dlr/cpg=C,object=cube_large,seed=3",
+    "analysis/reference/paper_grid_mujoco/paper_dlr_mujoco/cpg=C,object=cube_large,seed=1",
+    "analysis/reference/paper_grid_mujoco/paper_icub_mujoco/cpg=S,object=sphere_medium,seed=4",
+    "results/reward_unit/reward_unit/cpg=H,hand=icub,object=sphere_small,seed=0,task.reward_unit=turn",
 ])
 def test_a_committed_runs_identity_made_before_the_engine_nodes_is_todays(run):
     """PyBullet's hand.substeps and controller.solver_iterations, MuJoCo's physics.<key>, as the runs
     kept them, are today's physics.pybullet / physics.mujoco: the same command finds them the same run."""
-    folder = ROOT / "analysis" / "reference" / run
+    folder = ROOT / run
     kept = (folder / FIRST_HYDRA / IDENTITY).read_text()
     assert "substeps" in kept.split("physics:")[0] or "timestep" in kept           # made before the move
     overrides = [o for o in yaml.safe_load((folder / ".hydra" / "overrides.yaml").read_text())
