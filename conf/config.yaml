@@ -26,4 +26,4 @@ rollout_trials: [0, -1]
 object:
   hinge_friction: 0.01
 task:
-  reward_unit: rad
+  reward_unit: turn

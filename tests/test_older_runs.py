@@ -1,6 +1,7 @@
 """Run folders of an earlier schema read, resume and skip on today's (cpg_lab/config/upgrade.py,
 cpg_lab/records.py): `task.max_size` is read as `learner.input.max_size`, `controller.name` is dropped,
-trials.parquet's `object` column is `trial_object`; committed reference runs are the older folders."""
+trials.parquet's `object` column is `trial_object`, a config without `task.reward_unit` counted in rad;
+committed reference runs are the older folders."""
 from __future__ import annotations
 
 import logging
@@ -46,6 +47,7 @@ def test_a_committed_run_of_an_earlier_schema_reads_on_todays():
     assert records.setting(run.settings, "learner.input.max_size") == saved["task"]["max_size"]
     assert "max_size" not in run.settings["task"] and "name" not in run.settings["controller"]
     assert run.config.learner.input.max_size == saved["task"]["max_size"]              # typed on today's
+    assert "reward_unit" not in saved["task"] and run.config.task.reward_unit == "rad"  # the one unit then
     assert records.TRIAL_OBJECT in run.trials.columns and "object" not in run.trials.columns
     assert set(run.trials[records.TRIAL_OBJECT]) <= set(saved["curriculum"]["objects"])
 
@@ -111,6 +113,8 @@ def test_a_committed_runs_identity_made_before_the_engine_nodes_is_todays(run):
     assert "substeps" in kept.split("physics:")[0] or "timestep" in kept           # made before the move
     overrides = [o for o in yaml.safe_load((folder / ".hydra" / "overrides.yaml").read_text())
                  if not o.startswith(("hydra.", "paths."))]
+    if yaml.safe_load(kept)["task"]["reward_unit"] == "rad":                       # the paper grids' unit
+        overrides.append("task.reward_unit=rad")
     assert experiment.same_identity(kept, identity_of(overrides))
 
 

@@ -97,7 +97,7 @@ class ControllerConfig:
 @dataclass
 class TaskConfig:
     direction: int = 0  # 0: |net rotation|; +1 / −1: signed, that way counts
-    reward_unit: str = "rad"  # rad | turn (rotation / 2π) | rad_per_s (rotation / trial duration): docs/cpg_and_learner.md
+    reward_unit: str = "turn"  # rad | turn (rotation / 2π) | rad_per_s (rotation / trial duration): docs/cpg_and_learner.md
     reward_scale: float = 1.0  # a fixed constant on top of the unit
     steps: int = 300  # control steps per trial
 

@@ -8,7 +8,9 @@ checkpoint's identity):
 - each engine's own settings are under its name: PyBullet's `hand.substeps` is
   `physics.pybullet.substeps.<hand>` and `controller.solver_iterations` is
   `physics.pybullet.solver_iterations` (under MuJoCo they were 0, "not used", and go); MuJoCo's
-  `physics.<key>` is `physics.mujoco.<key>`.
+  `physics.<key>` is `physics.mujoco.<key>`;
+- `task.reward_unit` was not there: a run saved without it counted its reward in rad, the one unit
+  then, whatever today's default is.
 A config already on today's schema comes back unchanged.
 """
 from __future__ import annotations
@@ -50,6 +52,8 @@ def upgraded(saved: dict) -> dict:
             _put(out, new, value)
     for key in REMOVED:
         _pop(out, key)
+    if isinstance(out.get("task"), dict):
+        out["task"].setdefault("reward_unit", "rad")
     _engine_settings(out)
     return out
 
