@@ -7,3 +7,5 @@
 experiment_name: free_hinge
 object:
   hinge_friction: 0.0
+task:
+  reward_unit: rad   # the unit before the calibration, so the reading stays whole
