@@ -71,7 +71,7 @@ def _float32(df: pd.DataFrame) -> pd.DataFrame:
     return df.astype({c: np.float32 for c in df.columns if df[c].dtype == np.float64})
 
 
-def _write_parquet(df: pd.DataFrame, path: Path) -> None:
+def write_small_parquet(df: pd.DataFrame, path: Path) -> None:
     """Lossless; float columns byte-stream-split (each value's bytes grouped by position, so that the
     slowly varying sign and exponent bytes compress), and none of the per-file metadata that the plain
     columns read back without (pandas' and Arrow's schema copies, page statistics): a run's copy is
@@ -110,13 +110,13 @@ def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last
             if (src / FIRST_HYDRA / name).is_file():
                 shutil.copyfile(src / FIRST_HYDRA / name, dest / FIRST_HYDRA / name)
     trials = pq.read_table(src / TRIALS).to_pandas()
-    _write_parquet(_float32(downsample_trials(trials, every)), dest / TRIALS)
+    write_small_parquet(_float32(downsample_trials(trials, every)), dest / TRIALS)
     files = rollout_files(src)
     keep = {"last": files[-1:], "all": files, "none": []}[rollouts]
     if keep:
         (dest / ROLLOUTS).mkdir(exist_ok=True)
     for _, f in keep:
-        _write_parquet(_float32(pq.read_table(f).to_pandas()), dest / ROLLOUTS / f.name)
+        write_small_parquet(_float32(pq.read_table(f).to_pandas()), dest / ROLLOUTS / f.name)
         if f.with_suffix(".json").is_file():
             shutil.copyfile(f.with_suffix(".json"), dest / ROLLOUTS / f.with_suffix(".json").name)
     # written last: the copy is complete once it exists

@@ -615,14 +615,14 @@ def test_downsampled_trials_keep_the_final_reward_and_the_evaluations():
 def test_a_copys_parquet_reads_back_as_written_without_its_metadata(tmp_path):
     """The copy's writer drops pandas' and Arrow's schema copies and the page statistics: every column a
     run writes (float32 with NaN, int, bool, str) must still read back identical, and the file be smaller."""
-    from analysis.downsample import _float32, _write_parquet
+    from analysis.downsample import _float32, write_small_parquet
     rng = np.random.default_rng(0)
     n = 300
     df = _float32(pd.DataFrame({"trial": np.arange(n, dtype=np.int64), "reward": rng.normal(size=n),
                                 "reward_eval": np.where(np.arange(n) % 50 == 49, rng.normal(size=n), np.nan),
                                 "evaluation": np.arange(n) % 50 == 49, "contact": rng.integers(0, 4, n),
                                 "trial_object": np.where(np.arange(n) % 2 == 0, "sphere_small", "cube_large")}))
-    _write_parquet(df, tmp_path / "copy.parquet")
+    write_small_parquet(df, tmp_path / "copy.parquet")
     back = pd.read_parquet(tmp_path / "copy.parquet")
     pd.testing.assert_frame_equal(back, df)
     df.to_parquet(tmp_path / "plain.parquet", index=False, compression="zstd")

@@ -10,8 +10,6 @@ controller:
   gravity_compensation: true
   max_joint_velocity: 90.0
   max_range_excursion_deg: 10.0
-  name: pd
-  solver_iterations: 50
 cpg:
   constants:
     a: 20.0
@@ -100,7 +98,6 @@ hand:
   scale: 1.0
   scale_mass: true
   start_deg: {}
-  substeps: 2
   thumb:
     fixed_opposition_deg: 44.0
     opposition: fixed
@@ -136,6 +133,8 @@ learner:
     critic:
       distribution: zeros
       scale: 0.0
+  input:
+    max_size: 0.036
   name: actor_critic
   noise:
     anneal_fraction: 0.6
@@ -151,13 +150,18 @@ object:
   name: cube_medium
   shape: cube
   size: 0.032
+physics:
+  pybullet:
+    solver_iterations: 50
+    substeps:
+      dlr: 2
 rollout_trials:
 - 0
 - -1
 seed: 0
 task:
   direction: 0
-  max_size: 0.036
   reward_scale: 1.0
+  reward_unit: rad
   steps: 300
 trials: 5000

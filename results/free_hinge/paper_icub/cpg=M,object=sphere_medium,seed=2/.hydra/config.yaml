@@ -81,7 +81,6 @@ hand:
   - 0.0
   - 0.0
   - 1.0
-  substeps: 4
 object:
   name: sphere_medium
   shape: sphere
@@ -92,7 +91,6 @@ object:
   friction: 1.0
   hinge_damping: 0.0
 controller:
-  name: pd
   control_dt: 0.01
   gain_scale: 0.001
   armature_factor: 100.0
@@ -103,12 +101,11 @@ controller:
   - -9.81
   max_joint_velocity: 90.0
   max_range_excursion_deg: 10.0
-  solver_iterations: 50
 task:
   direction: 0
   reward_scale: 1.0
   steps: 300
-  max_size: 0.036
+  reward_unit: rad
 curriculum:
   objects: {}
   held_out: null
@@ -166,6 +163,8 @@ learner:
       distribution: zeros
       scale: 0.0
   seed_offset: 0
+  input:
+    max_size: 0.036
 paths:
   root_dir: ${cwd:}
   output_dir: outputs
@@ -181,3 +180,8 @@ final_fraction: 0.05
 overwrite: false
 progress: auto
 log_every: 100
+physics:
+  pybullet:
+    substeps:
+      icub: 4
+    solver_iterations: 50

@@ -75,7 +75,6 @@ hand:
   - 0.0
   - 0.0
   - 1.0
-  substeps: 2
 object:
   name: sphere_small
   shape: sphere
@@ -86,7 +85,6 @@ object:
   friction: 0.3
   hinge_damping: 0.0
 controller:
-  name: pd
   control_dt: 0.01
   gain_scale: 0.001
   armature_factor: 100.0
@@ -97,12 +95,11 @@ controller:
   - -9.81
   max_joint_velocity: 90.0
   max_range_excursion_deg: 10.0
-  solver_iterations: 50
 task:
   direction: 0
   reward_scale: 1.0
   steps: 300
-  max_size: 0.036
+  reward_unit: rad
 curriculum:
   objects: {}
   held_out: null
@@ -170,6 +167,8 @@ learner:
       distribution: zeros
       scale: 0.0
   seed_offset: 0
+  input:
+    max_size: 0.036
 paths:
   root_dir: ${cwd:}
   output_dir: ${paths.root_dir}/outputs
@@ -185,3 +184,8 @@ final_fraction: 0.05
 overwrite: false
 progress: auto
 log_every: 100
+physics:
+  pybullet:
+    substeps:
+      dlr: 2
+    solver_iterations: 50

@@ -81,7 +81,6 @@ hand:
   - 0.0
   - 0.0
   - 1.0
-  substeps: 0
   held_as: motor
   collision_shape: capsule
   unreachable_links:
@@ -110,7 +109,6 @@ controller:
   - 0.0
   max_joint_velocity: 90.0
   max_range_excursion_deg: 10.0
-  solver_iterations: 0
 task:
   direction: 0
   reward_unit: rad
@@ -121,46 +119,47 @@ curriculum:
   held_out: null
 physics:
   engine: mujoco
-  timestep:
-    icub: 0.0025
-    dlr: 0.005
-  integrator: implicitfast
-  solver: Newton
-  iterations: 50
-  ls_iterations: 50
-  tolerance: 1.0e-08
-  cone: elliptic
-  impratio: 1.0
-  solref:
-  - 0.02
-  - 1.0
-  solimp:
-  - 0.9
-  - 0.95
-  - 0.001
-  - 0.5
-  - 2.0
-  equality_solref:
-  - 0.005
-  - 1.0
-  equality_solimp:
-  - 0.9
-  - 0.95
-  - 0.001
-  - 0.5
-  - 2.0
-  limit_solref:
-  - 0.005
-  - 1.0
-  hinge_friction_solref:
-  - 0.005
-  - 1.0
-  hinge_friction_solimp:
-  - 0.9999
-  - 0.9999
-  - 0.001
-  - 0.5
-  - 2.0
+  mujoco:
+    timestep:
+      icub: 0.0025
+      dlr: 0.005
+    integrator: implicitfast
+    solver: Newton
+    iterations: 50
+    ls_iterations: 50
+    tolerance: 1.0e-08
+    cone: elliptic
+    impratio: 1.0
+    solref:
+    - 0.02
+    - 1.0
+    solimp:
+    - 0.9
+    - 0.95
+    - 0.001
+    - 0.5
+    - 2.0
+    equality_solref:
+    - 0.005
+    - 1.0
+    equality_solimp:
+    - 0.9
+    - 0.95
+    - 0.001
+    - 0.5
+    - 2.0
+    limit_solref:
+    - 0.005
+    - 1.0
+    hinge_friction_solref:
+    - 0.005
+    - 1.0
+    hinge_friction_solimp:
+    - 0.9999
+    - 0.9999
+    - 0.001
+    - 0.5
+    - 2.0
 cpg:
   name: H
   selector: true

@@ -81,7 +81,6 @@ hand:
   - 0.0
   - 0.0
   - 1.0
-  substeps: 4
   held_as: motor
   collision_shape: capsule
   unreachable_links:
@@ -100,7 +99,6 @@ object:
   hinge_friction: 0.0
   hinge_damping: 0.0
 controller:
-  name: pd
   control_dt: 0.01
   gain_scale: 0.001
   armature_factor: 100.0
@@ -111,13 +109,11 @@ controller:
   - 0.0
   max_joint_velocity: 90.0
   max_range_excursion_deg: 10.0
-  solver_iterations: 50
 task:
   direction: 0
   reward_unit: rad
   reward_scale: 1.0
   steps: 300
-  max_size: 0.036
 curriculum:
   objects: {}
   held_out: null
@@ -208,6 +204,8 @@ learner:
       distribution: zeros
       scale: 0.0
   seed_offset: 0
+  input:
+    max_size: 0.036
 paths:
   root_dir: ${cwd:}
   output_dir: ${paths.root_dir}/outputs
@@ -223,3 +221,8 @@ final_fraction: 0.05
 overwrite: false
 progress: none
 log_every: 100
+physics:
+  pybullet:
+    substeps:
+      icub: 4
+    solver_iterations: 50

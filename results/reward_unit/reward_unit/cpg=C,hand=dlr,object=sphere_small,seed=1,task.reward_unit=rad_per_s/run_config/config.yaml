@@ -75,7 +75,6 @@ hand:
   - 0.0
   - 0.0
   - 1.0
-  substeps: 2
   held_as: motor
   collision_shape: capsule
   unreachable_links:
@@ -104,7 +103,6 @@ controller:
   - 0.0
   max_joint_velocity: 90.0
   max_range_excursion_deg: 10.0
-  solver_iterations: 50
 task:
   direction: 0
   reward_unit: rad_per_s
@@ -115,21 +113,10 @@ curriculum:
   held_out: null
 physics:
   engine: pybullet
-  timestep: null
-  integrator: null
-  solver: null
-  iterations: null
-  ls_iterations: null
-  tolerance: null
-  cone: null
-  impratio: null
-  solref: null
-  solimp: null
-  equality_solref: null
-  equality_solimp: null
-  limit_solref: null
-  hinge_friction_solref: null
-  hinge_friction_solimp: null
+  pybullet:
+    substeps:
+      dlr: 2
+    solver_iterations: 50
 cpg:
   name: C
   selector: false

@@ -75,7 +75,6 @@ hand:
   - 0.0
   - 0.0
   - 1.0
-  substeps: 2
   held_as: motor
   collision_shape: capsule
   unreachable_links:
@@ -94,7 +93,6 @@ object:
   hinge_friction: 0.01
   hinge_damping: 0.0
 controller:
-  name: pd
   control_dt: 0.01
   gain_scale: 0.001
   armature_factor: 100.0
@@ -105,31 +103,20 @@ controller:
   - 0.0
   max_joint_velocity: 90.0
   max_range_excursion_deg: 10.0
-  solver_iterations: 50
 task:
   direction: 0
   reward_unit: rad
   reward_scale: 1.0
   steps: 300
-  max_size: 0.036
 curriculum:
   objects: {}
   held_out: null
 physics:
   engine: pybullet
-  timestep: null
-  integrator: null
-  solver: null
-  iterations: null
-  ls_iterations: null
-  tolerance: null
-  cone: null
-  impratio: null
-  solref: null
-  solimp: null
-  equality_solref: null
-  equality_solimp: null
-  limit_solref: null
+  pybullet:
+    substeps:
+      dlr: 2
+    solver_iterations: 50
 cpg:
   name: C
   selector: false
@@ -194,6 +181,8 @@ learner:
       distribution: zeros
       scale: 0.0
   seed_offset: 0
+  input:
+    max_size: 0.036
 paths:
   root_dir: ${cwd:}
   output_dir: outputs

@@ -10,7 +10,6 @@ controller:
   gravity_compensation: false
   max_joint_velocity: 90.0
   max_range_excursion_deg: 10.0
-  solver_iterations: 50
 cpg:
   constants:
     a: 20.0
@@ -115,7 +114,6 @@ hand:
   scale: 1.0
   scale_mass: true
   start_deg: {}
-  substeps: 2
   thumb:
     fixed_opposition_deg: 44.0
     opposition: fixed
@@ -174,6 +172,10 @@ object:
   size: 0.032
 physics:
   engine: pybullet
+  pybullet:
+    solver_iterations: 50
+    substeps:
+      dlr: 2
 rollout_trials:
 - 0
 - -1

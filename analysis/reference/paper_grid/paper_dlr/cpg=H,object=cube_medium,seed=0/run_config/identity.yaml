@@ -10,8 +10,6 @@ controller:
   gravity_compensation: false
   max_joint_velocity: 90.0
   max_range_excursion_deg: 10.0
-  name: pd
-  solver_iterations: 50
 cpg:
   constants:
     a: 20.0
@@ -140,7 +138,6 @@ hand:
   scale: 1.0
   scale_mass: true
   start_deg: {}
-  substeps: 2
   thumb:
     fixed_opposition_deg: 44.0
     opposition: fixed
@@ -181,6 +178,8 @@ learner:
     critic:
       distribution: zeros
       scale: 0.0
+  input:
+    max_size: 0.036
   name: actor_critic
   noise:
     anneal_fraction: 0.6
@@ -198,27 +197,17 @@ object:
   shape: cube
   size: 0.032
 physics:
-  cone: null
   engine: pybullet
-  equality_solimp: null
-  equality_solref: null
-  impratio: null
-  integrator: null
-  iterations: null
-  limit_solref: null
-  ls_iterations: null
-  solimp: null
-  solref: null
-  solver: null
-  timestep: null
-  tolerance: null
+  pybullet:
+    solver_iterations: 50
+    substeps:
+      dlr: 2
 rollout_trials:
 - 0
 - -1
 seed: 0
 task:
   direction: 0
-  max_size: 0.036
   reward_scale: 1.0
   reward_unit: rad
   steps: 300

@@ -10,7 +10,6 @@ controller:
   gravity_compensation: false
   max_joint_velocity: 90.0
   max_range_excursion_deg: 10.0
-  solver_iterations: 50
 cpg:
   constants:
     a: 20.0
@@ -145,7 +144,6 @@ hand:
   scale: 1.0
   scale_mass: true
   start_deg: {}
-  substeps: 4
   thumb:
     fixed_opposition_deg: 0.0
     opposition: active
@@ -204,6 +202,10 @@ object:
   size: 0.036
 physics:
   engine: pybullet
+  pybullet:
+    solver_iterations: 50
+    substeps:
+      icub: 4
 rollout_trials:
 - 0
 - -1

@@ -10,7 +10,6 @@ controller:
   gravity_compensation: false
   max_joint_velocity: 90.0
   max_range_excursion_deg: 10.0
-  solver_iterations: 0
 cpg:
   constants:
     a: 20.0
@@ -100,7 +99,6 @@ hand:
   scale: 1.0
   scale_mass: true
   start_deg: {}
-  substeps: 0
   thumb:
     fixed_opposition_deg: 44.0
     opposition: fixed
@@ -158,47 +156,48 @@ object:
   shape: cylinder
   size: 0.036
 physics:
-  cone: elliptic
   engine: mujoco
-  equality_solimp:
-  - 0.9
-  - 0.95
-  - 0.001
-  - 0.5
-  - 2.0
-  equality_solref:
-  - 0.005
-  - 1.0
-  hinge_friction_solimp:
-  - 0.9999
-  - 0.9999
-  - 0.001
-  - 0.5
-  - 2.0
-  hinge_friction_solref:
-  - 0.005
-  - 1.0
-  impratio: 1.0
-  integrator: implicitfast
-  iterations: 50
-  limit_solref:
-  - 0.005
-  - 1.0
-  ls_iterations: 50
-  solimp:
-  - 0.9
-  - 0.95
-  - 0.001
-  - 0.5
-  - 2.0
-  solref:
-  - 0.02
-  - 1.0
-  solver: Newton
-  timestep:
-    dlr: 0.005
-    icub: 0.0025
-  tolerance: 1.0e-08
+  mujoco:
+    cone: elliptic
+    equality_solimp:
+    - 0.9
+    - 0.95
+    - 0.001
+    - 0.5
+    - 2.0
+    equality_solref:
+    - 0.005
+    - 1.0
+    hinge_friction_solimp:
+    - 0.9999
+    - 0.9999
+    - 0.001
+    - 0.5
+    - 2.0
+    hinge_friction_solref:
+    - 0.005
+    - 1.0
+    impratio: 1.0
+    integrator: implicitfast
+    iterations: 50
+    limit_solref:
+    - 0.005
+    - 1.0
+    ls_iterations: 50
+    solimp:
+    - 0.9
+    - 0.95
+    - 0.001
+    - 0.5
+    - 2.0
+    solref:
+    - 0.02
+    - 1.0
+    solver: Newton
+    timestep:
+      dlr: 0.005
+      icub: 0.0025
+    tolerance: 1.0e-08
 rollout_trials:
 - 0
 - -1
