@@ -32,14 +32,14 @@ import numpy as np
 import pandas as pd
 
 from cpg_lab.config.schema import LEARNER_SCHEMAS, ControllerConfig, RunConfig, with_defaults
-from cpg_lab.config.upgrade import upgraded
 
 __all__ = ["SCHEMA_VERSION", "DOF_SLOTS", "CONTACT_STATES", "CONTROL_DT", "FINAL_FRACTION",
            "final_trials", "final_reward", "read_run", "RunRecord", "Rollout"]
 
 # 1: result.json without a version, rollouts without their parameters; 2: with them; 3: the per-trial
-# object is TRIAL_OBJECT (it was `object`, the name of the run's own key), and the config is on today's
-# schema (cpg_lab/config/upgrade.py). Older runs read with today's names (upgraded_trials, read_settings).
+# object is TRIAL_OBJECT (it was `object`, the name of the run's own key). The committed runs of 1 and 2
+# were rewritten on today's names and config keys once (scripts/migrate_runs.py); the version still says
+# whether a run's rollouts carry their parameters.
 SCHEMA_VERSION = 3
 
 # ---------------------------------------------------------------------- a run folder's files
@@ -58,7 +58,6 @@ FINAL_FRACTION = RunConfig.final_fraction  # the default of a run's `final_fract
 TRIAL, TRIAL_OBJECT, REWARD, ROTATION = "trial", "trial_object", "reward", "rotation"
 TD, EVALUATION, NOISE, REWARD_EVAL = "td", "evaluation", "noise", "reward_eval"
 TRIAL_COLUMNS = (TRIAL, TRIAL_OBJECT, REWARD, ROTATION, TD, EVALUATION, NOISE)
-EARLIER_TRIAL_COLUMNS = {"object": TRIAL_OBJECT}  # schema_version ≤ 2's name → today's
 ROWS_COLUMN = "trials_in_row"  # downsampled trials (analysis/downsample.py): trials each row stands for
 
 # ---------------------------------------------------------------------- rollouts/*.parquet
@@ -108,13 +107,6 @@ def contact_fractions(contact) -> np.ndarray:
     """The fraction of steps in each of CONTACT_STATES, from a rollout's CONTACT codes (clipped to them)."""
     c = np.asarray(contact, dtype=int).clip(0, len(CONTACT_STATES) - 1)
     return np.bincount(c, minlength=len(CONTACT_STATES)) / max(len(c), 1)
-
-
-def upgraded_trials(trials: pd.DataFrame) -> pd.DataFrame:
-    """Trials of any schema version under today's column names (in place: the same order)."""
-    renamed = {old: new for old, new in EARLIER_TRIAL_COLUMNS.items()
-               if old in trials.columns and new not in trials.columns}
-    return trials.rename(columns=renamed) if renamed else trials
 
 
 def control_step(cfg: Any) -> float:
@@ -274,7 +266,7 @@ def _merged(defaults: Any, saved: Any) -> Any:
 
 def read_settings(run_dir: Path) -> dict:
     """A run's config (.hydra/config.yaml) as plain containers, on today's schema (keys an earlier
-    one had elsewhere moved: cpg_lab/config/upgrade.py), every key it lacks at its schema default,
+    every key it lacks at its schema default,
     interpolations unresolved; ValueError if unreadable. (``read_config`` types it.)"""
     import yaml
     from omegaconf._utils import get_yaml_loader  # the YAML dialect OmegaConf writes and reads
@@ -284,7 +276,6 @@ def read_settings(run_dir: Path) -> dict:
             raise TypeError("not a mapping")
     except Exception as err:  # noqa: BLE001 - one reason, whatever broke
         raise ValueError(f"{HYDRA}/config.yaml unreadable ({type(err).__name__})") from None
-    saved = upgraded(saved)
     learner = saved.get("learner")
     return _merged(_defaults(learner.get("name") if isinstance(learner, dict) else None), saved)
 
@@ -373,7 +364,7 @@ def read_trials(run_dir: Path) -> pd.DataFrame:
         raise ValueError(f"{TRIALS} has no '{REWARD}' column")
     if TRIAL not in trials.columns:
         trials.insert(0, TRIAL, np.arange(len(trials)))
-    return upgraded_trials(trials).sort_values(TRIAL, kind="stable").reset_index(drop=True)
+    return trials.sort_values(TRIAL, kind="stable").reset_index(drop=True)
 
 
 def read_run(run_dir: str | Path) -> RunRecord:

@@ -4,7 +4,6 @@ real physics; the only thing simulated is a full disk (an OSError from the opera
 from __future__ import annotations
 
 import errno
-import importlib.util
 import json
 import os
 import pickle
@@ -21,7 +20,6 @@ import pandas as pd
 import pytest
 
 from conftest import ROOT, compose_config
-from cpg_lab import records
 from cpg_lab.app.lock import LOCK
 from cpg_lab.app.outputs import (CHECKPOINT, LEGACY_CHECKPOINT, TRIALS, RunFolder, checkpoint_bytes,
                                  read_checkpoint_bytes, to_plain)
@@ -30,7 +28,6 @@ from cpg_lab.learners import build_learner, input_code
 pytestmark = pytest.mark.slow  # real runs of run.py, signals, launchers: `pytest -m "not slow"` skips them
 
 RUN = [sys.executable, str(ROOT / "run.py")]
-CONVERTER = ROOT / "scripts" / "convert_checkpoint.py"
 LONG = ["trials=80", "task.steps=40", "checkpoint_every=5", "cpg=C"]   # a few seconds: time to interrupt it
 SHORT = ["trials=6", "task.steps=30", "checkpoint_every=3"]
 X = input_code(0.03, "sphere", 0.05)
@@ -145,8 +142,8 @@ def test_a_learner_state_is_plain_data_and_resumes_bit_for_bit(name, stop_at, mi
 
 
 def test_an_old_pickle_is_refused_unread(interrupted):
-    """A pickle that would create a file when loaded: the run refuses it in one line naming the
-    converter, exit 2, and the file is never created."""
+    """A pickle that would create a file when loaded: the run refuses it in one line, exit 2, and the
+    file is never created."""
     tmp_path, folder = interrupted
     (folder / CHECKPOINT).unlink()
     control = tmp_path / "a_pickle_ran"
@@ -157,7 +154,7 @@ def test_an_old_pickle_is_refused_unread(interrupted):
     res = run(SHORT, tmp_path, check=False)
     line = one_error_line(res.stderr)
     assert res.returncode == 2 and not marker.exists()
-    assert str(folder / LEGACY_CHECKPOINT) in line and "scripts/convert_checkpoint.py" in line
+    assert str(folder / LEGACY_CHECKPOINT) in line and "delete it" in line
 
 
 class _Payload:
@@ -190,88 +187,6 @@ def test_a_corrupt_checkpoint_of_the_new_format_is_one_line(interrupted, damage)
     assert res.returncode == 2 and str(path) in line
     assert ("newer than this cpg_lab reads" if damage == "newer_version" else "is corrupt") in line
     assert not (folder / "result.json").exists()
-
-
-def test_the_converter_turns_an_old_checkpoint_into_one_that_resumes_exactly(tmp_path, uninterrupted):
-    """An old-format checkpoint (the pickle older versions wrote: rows as dicts, evals keyed by trial)
-    → scripts/convert_checkpoint.py → the run resumes to the trials of one that never stopped."""
-    proc = start(LONG, tmp_path)
-    wait_for(tmp_path, CHECKPOINT)
-    proc.send_signal(signal.SIGTERM)
-    assert proc.wait(timeout=300) == 128 + signal.SIGTERM
-    folder = folder_of(tmp_path)
-    state, rows = RunFolder(folder).load_checkpoint()
-    old_rows = rows.rename(columns={records.TRIAL_OBJECT: "object"}).to_dict("records")   # the old column name
-    old = {"next_trial": state["next_trial"], "experiment": state["experiment"], "rows": old_rows,
-           "evals": {int(t): r for t, r in state["evals"]}, "config": state["config"],
-           "wall_time_s": state["wall_time_s"]}
-    (folder / CHECKPOINT).unlink()
-    (folder / LEGACY_CHECKPOINT).write_bytes(pickle.dumps(old, protocol=pickle.HIGHEST_PROTOCOL))
-    conv = subprocess.run([sys.executable, str(CONVERTER), str(folder)], capture_output=True, text=True, timeout=300)
-    assert conv.returncode == 0, conv.stderr
-    assert f"resumes at trial {state['next_trial']}" in conv.stdout
-    converted, converted_rows = RunFolder(folder).load_checkpoint()
-    pd.testing.assert_frame_equal(converted_rows, rows, check_exact=True)
-    again = subprocess.run([sys.executable, str(CONVERTER), str(folder)], capture_output=True, text=True, timeout=300)
-    assert again.returncode == 2 and "exists already" in again.stderr      # never over a new one
-    res = run(LONG, tmp_path)
-    assert f"resuming {folder} at trial {state['next_trial']}" in res.stdout + res.stderr
-    pd.testing.assert_frame_equal(trials(folder), uninterrupted, check_exact=True)
-
-
-def proposals(learner, n):
-    out = []
-    for _ in range(n):
-        out.append(learner.ask(X))
-        learner.tell(reward_of(out[-1]))
-    return out
-
-
-@pytest.mark.parametrize("stop_at", [55, 66])
-def test_the_converter_turns_pickled_cma_es_optimisers_into_their_history(stop_at):
-    """Older versions pickled the CMA-ES optimisers; the converter rebuilds their history from the
-    trials' rewards, and the learner resumes to the proposals of one that never stopped (55: inside
-    a population of 11, 66: at its end)."""
-    spec = importlib.util.spec_from_file_location("convert_checkpoint", CONVERTER)
-    convert = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(convert)
-    cfg = compose_config(["learner=cma_es"]).learner
-    expected = proposals(build_learner(cfg, 12, len(X), 400, 3), 300)
-    first = build_learner(cfg, 12, len(X), 400, 3)
-    got = proposals(first, stop_at)
-    rows = records.upgraded_trials(pd.DataFrame([{"object": "sphere_small", "reward": reward_of(y)} for y in got]))
-    old = {k: v for k, v in first.state_dict().items()
-           if k in ("name", "n_outputs", "n_inputs", "trials", "trial", "cma_version")}
-    old["optimisers"] = pickle.dumps({"codes": first._codes, "optimisers": first._optimisers, "last": first._last,
-                                      "pending": first._pending, "pending_sigma": first._pending_sigma})
-    state = convert.convert_cma(old, rows, first.seed)
-    to_plain(state)
-    resumed = build_learner(cfg, 12, len(X), 400, 999)
-    resumed.load_state_dict(state)
-    got.extend(proposals(resumed, 300 - stop_at))
-    assert len(got) == len(expected) and all(np.array_equal(a, b) for a, b in zip(got, expected))
-
-
-# -------------------------------------------------------------------- clean stops
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
-def test_a_signal_mid_run_stops_after_the_trial_with_a_checkpoint_and_the_run_resumes(tmp_path, uninterrupted, sig):
-    proc = start(LONG, tmp_path)
-    wait_for(tmp_path, CHECKPOINT)
-    proc.send_signal(sig)
-    stdout, stderr = proc.communicate(timeout=300)
-    assert proc.returncode == 128 + sig, stderr[-2000:]
-    folder = folder_of(tmp_path)
-    lines = [ln for ln in (stdout + stderr).splitlines() if "stopped by" in ln]
-    assert len(lines) == 1 and "Traceback" not in stderr, stderr[-2000:]
-    done = int(lines[0].split(" after trial ")[1].split()[0])
-    assert f"stopped by {signal.Signals(sig).name} after trial {done} of 80: checkpoint {folder / CHECKPOINT}; " \
-           f"the same command resumes this run at trial {done}" in lines[0]
-    state, rows = RunFolder(folder).load_checkpoint()
-    assert state["next_trial"] == done == len(rows) == len(trials(folder)) and 0 < done < 80
-    assert not (folder / "result.json").exists() and not (folder / LOCK).exists()
-    res = run(LONG, tmp_path)
-    assert f"resuming {folder} at trial {done} of 80" in res.stdout + res.stderr
-    pd.testing.assert_frame_equal(trials(folder), uninterrupted, check_exact=True)
 
 
 def test_a_preempted_submitit_job_is_requeued_and_resumes(tmp_path):

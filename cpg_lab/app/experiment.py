@@ -22,7 +22,6 @@ from cpg_lab.app.trials import Trials
 from cpg_lab.config.compose import config_on_object
 from cpg_lab.config.errors import ConfigError
 from cpg_lab.config.schema import check_keys, typed_learner
-from cpg_lab.config.upgrade import upgraded
 from cpg_lab.cpg.network import CPGNetwork
 from cpg_lab.learners.base import build_learner
 from cpg_lab.learners.input_code import input_code
@@ -79,16 +78,16 @@ def _without_nulls(node):
 
 
 def same_identity(saved: str, me: str) -> bool:
-    """Whether a kept identity (a checkpoint's, run_config/identity.yaml) is `me`, today's, once read on
-    today's schema (cpg_lab/config/upgrade.py: a key that moved decides the same numbers; a null key,
-    written by older versions, is the default it names)."""
+    """Whether a kept identity (a checkpoint's, run_config/identity.yaml) is `me`, today's, once put in
+    the canonical form `identity` writes (a null key is the default it names; only the run's own hand in
+    a per-hand table counts)."""
     if saved == me:
         return True
     try:
         plain = OmegaConf.to_container(OmegaConf.create(saved))
     except Exception:  # noqa: BLE001 - not a config: not this one
         return False
-    return isinstance(plain, dict) and _canonical(upgraded(plain)) == me
+    return isinstance(plain, dict) and _canonical(plain) == me
 
 
 def validate_run(cfg: DictConfig) -> None:
@@ -295,7 +294,7 @@ def _trials(cfg: DictConfig, folder: RunFolder, exp: Experiment, me: str, checkp
     evals: dict[int, float] = {}
     state = None
     if checkpoint is not None:
-        state, done_trials = checkpoint[0], Trials(records.upgraded_trials(checkpoint[1]))
+        state, done_trials = checkpoint[0], Trials(checkpoint[1])
         try:
             exp.load_state_dict(state["experiment"])
         except (KeyError, TypeError, ValueError) as err:

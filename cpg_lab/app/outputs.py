@@ -30,8 +30,7 @@ from cpg_lab.records import read_result
 
 IDENTITY = "identity.yaml"  # in run_config/: the resolved config that decides the run's numbers
 CHECKPOINT = "checkpoint.npz"
-LEGACY_CHECKPOINT = "checkpoint.pkl"  # the pickle of older versions: refused (it would run code), converted on request
-CONVERTER = "scripts/convert_checkpoint.py"
+LEGACY_CHECKPOINT = "checkpoint.pkl"  # the pickle of older versions: never opened (it could run code)
 CHECKPOINT_FORMAT = "cpg_lab checkpoint"
 CHECKPOINT_VERSION = 2
 FAILED = "failed.txt"  # the one-line error of a run that stopped (physics diverged); gone once it finishes
@@ -270,9 +269,9 @@ class RunFolder:
         if not path.exists():
             legacy = self.path / LEGACY_CHECKPOINT
             if legacy.exists():
-                raise ConfigError(f"{legacy} is a checkpoint of the old pickle format, which can run code when "
-                                  f"read, so it is not read: if you trust whoever made it, convert it with "
-                                  f"`python {CONVERTER} {legacy}`; or delete it to restart this run from trial 0")
+                raise ConfigError(f"{legacy} is a checkpoint of an old cpg_lab, a pickle, which can run code when "
+                                  f"read, so it is not read: resume it with the cpg_lab that made it, or delete "
+                                  f"it to restart this run from trial 0")
             return None
         try:
             state, rows = read_checkpoint_bytes(path.read_bytes())

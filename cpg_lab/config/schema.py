@@ -21,7 +21,6 @@ from omegaconf import II, MISSING, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from cpg_lab.config.errors import ConfigError
-from cpg_lab.config.upgrade import upgraded
 
 
 @dataclass
@@ -341,11 +340,10 @@ def register_configs() -> None:
 
 
 def with_defaults(cfg) -> Any:
-    """A (saved) run config on the schema: keys it lacks take their defaults, the learner's too, and
-    keys an earlier schema had elsewhere are at today's place (cpg_lab/config/upgrade.py), so an older
-    run can still be rebuilt (e.g. to render it) and every key reads the same way."""
+    """A (saved) run config on the schema: keys it lacks take their defaults, the learner's too, so a
+    run made before a key existed can still be rebuilt (e.g. to replay it) and every key reads the same way."""
     saved = OmegaConf.to_container(cfg, resolve=False) if OmegaConf.is_config(cfg) else cfg
-    full = OmegaConf.merge(OmegaConf.structured(RunConfig), upgraded(saved))
+    full = OmegaConf.merge(OmegaConf.structured(RunConfig), saved)
     if OmegaConf.select(full, "learner.name", default=None) in LEARNER_SCHEMAS:
         full.learner = OmegaConf.merge(OmegaConf.structured(learner_schema(full.learner)), full.learner)
     return full
