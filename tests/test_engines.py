@@ -441,9 +441,12 @@ def test_one_command_starts_the_mujoco_grid(tmp_path):
     runs = [c for c in calls if c.startswith("run.py")]
     assert [r.split()[1] for r in runs] == ["+experiment=paper_dlr_mujoco", "+experiment=paper_icub_mujoco"]
     assert all("-m seed=0" in r for r in runs)
-    # the committed MuJoCo copies are restored into this output folder first, then each sweep's copied there
+    # the committed MuJoCo copies (once there are any) are restored into this output folder first, then
+    # each sweep's copied there
     restores = [c for c in calls if c.startswith("-m analysis.downsample --restore")]
-    assert restores == [f"-m analysis.downsample --restore results/paper_grid_mujoco --to {tmp_path}/outputs/multirun"]
+    committed = (ROOT / "results" / "paper_grid_mujoco").is_dir()
+    assert restores == [f"-m analysis.downsample --restore results/paper_grid_mujoco --to {tmp_path}/outputs/multirun"
+                        ][:int(committed)]
     copies = [c for c in calls if c.startswith("-m analysis.downsample") and c not in restores]
     assert len(copies) == 2 and all(c.endswith("--to results/paper_grid_mujoco --every 50") for c in copies)
     assert not any("multirun/paper_dlr " in c or "multirun/paper_icub " in c for c in calls)
