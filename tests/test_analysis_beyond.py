@@ -198,7 +198,7 @@ def test_scale_and_opposition_levels_are_kept_apart(tmp_path):
     ("friction", "object", (None, 1.0, 0.3, 0.3), "friction 0.3"),
     ("engine", "physics", (None, "pybullet", "mujoco", "mujoco"), "mujoco"),
     ("hinge_friction", "object", (None, 0.0, 0.01, 0.01), "hinge friction 0.01"),
-    ("reward_unit", "task", (None, "rad", "turn", "turn"), "reward in turn")])
+    ("reward_unit", "task", (None, "turn", "rad", "rad"), "reward in rad")])
 def test_modelling_ablation_levels_are_kept_apart(tmp_path, key, group, levels, label):
     """A modelling ablation (object.hinge_damping, cpg.initial_phase, object.friction), another engine
     (physics.engine), hinge friction or reward unit is never averaged with the default runs; a config

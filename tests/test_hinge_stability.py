@@ -77,7 +77,8 @@ def damped_runs(tmp_path_factory):
                     for seed in (0, 1):
                         r = {"S": 1.0, "C": 3.0, "H": 2.0}[cpg] * (1 - np.exp(-np.arange(100) / 10.0))
                         syn.write_run(root / str(job), hand, shape, size, cpg, seed, 100, rollout_trials=[], rewards=r,
-                                      hand_cfg={"substeps": substeps}, object_cfg={"hinge_damping": damping})
+                                      physics_cfg={"pybullet": {"substeps": {hand: substeps}}},
+                                      object_cfg={"hinge_damping": damping})
                         job += 1
     return analysis.load_runs(root, quiet=True)
 

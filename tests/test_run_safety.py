@@ -189,6 +189,14 @@ def test_a_corrupt_checkpoint_of_the_new_format_is_one_line(interrupted, damage)
     assert not (folder / "result.json").exists()
 
 
+def proposals(learner, n):
+    out = []
+    for _ in range(n):
+        out.append(learner.ask(X))
+        learner.tell(reward_of(out[-1]))
+    return out
+
+
 def test_a_preempted_submitit_job_is_requeued_and_resumes(tmp_path):
     """submitit's preemption signal (SIGUSR2, sent to the job as its local launcher does in a timeout):
     the job finishes its trial, writes its checkpoint, submitit requeues it, and the requeued job
