@@ -265,9 +265,8 @@ def _merged(defaults: Any, saved: Any) -> Any:
 
 
 def read_settings(run_dir: Path) -> dict:
-    """A run's config (.hydra/config.yaml) as plain containers, on today's schema (keys an earlier
-    every key it lacks at its schema default,
-    interpolations unresolved; ValueError if unreadable. (``read_config`` types it.)"""
+    """A run's config (.hydra/config.yaml) as plain containers, every key it lacks at its schema
+    default, interpolations unresolved; ValueError if unreadable. (``read_config`` types it.)"""
     import yaml
     from omegaconf._utils import get_yaml_loader  # the YAML dialect OmegaConf writes and reads
     try:

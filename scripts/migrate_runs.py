@@ -38,8 +38,8 @@ MUJOCO_KEYS = ("timestep", "integrator", "solver", "iterations", "ls_iterations"
                "solref", "solimp", "equality_solref", "equality_solimp", "limit_solref", "hinge_friction_solref",
                "hinge_friction_solimp")   # physics.<key> before the engines' settings had their own nodes
 EARLIER_TRIAL_COLUMNS = {"object": records.TRIAL_OBJECT}
-CONFIGS = (f"{records.HYDRA}/config.yaml", "run_config/config.yaml")
-IDENTITY = f"run_config/{records.IDENTITY}"
+CONFIGS = (f"{records.HYDRA}/config.yaml", f"{records.FIRST_HYDRA}/config.yaml")
+IDENTITY = f"{records.FIRST_HYDRA}/{records.IDENTITY}"
 _ABSENT = object()
 
 

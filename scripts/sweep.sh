@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A resumable sweep of experiments, seed by seed, on all cores (joblib), that spans machines.
-#   scripts/sweep.sh REF EXPERIMENT...       e.g. scripts/sweep.sh analysis/reference/paper_grid paper_dlr paper_icub
+#   scripts/sweep.sh REF EXPERIMENT...       e.g. scripts/sweep.sh results/paper_grid paper_dlr paper_icub
 #   SEEDS="0 1 2" (default)  JOBS=2 (default)  PYTHON=.venv/bin/python (default: python)
 #   OUTPUT_DIR=outputs (default; paths.output_dir: the sweeps go to OUTPUT_DIR/multirun/<experiment>)
 #   EVERY=25 (default): trials per row of the small copies in REF (python -m analysis.downsample --every)
@@ -17,7 +17,7 @@
 #   python -m analysis.downsample OUTPUT_DIR/multirun/<experiment> --to REF     (unfinished runs are not copied)
 set -uo pipefail
 cd "$(dirname "$0")/.."
-[ $# -ge 2 ] || { echo "usage: scripts/sweep.sh REF EXPERIMENT... (e.g. analysis/reference/paper_grid paper_dlr)" >&2; exit 2; }
+[ $# -ge 2 ] || { echo "usage: scripts/sweep.sh REF EXPERIMENT... (e.g. results/paper_grid paper_dlr)" >&2; exit 2; }
 REF=$1; shift
 for exp in "$@"; do
   [ -f "conf/experiment/$exp.yaml" ] || { echo "sweep: no experiment '$exp' (conf/experiment/$exp.yaml)" >&2; exit 2; }

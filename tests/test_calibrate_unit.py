@@ -16,6 +16,8 @@ import pandas as pd
 import pytest
 import yaml
 
+from cpg_lab.config.compose import compose_config
+
 ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("calibrate_unit", ROOT / "scripts" / "calibrate_unit.py")
 cu = importlib.util.module_from_spec(_spec)
@@ -131,7 +133,6 @@ PROTOCOL_RUNS = [ROOT / "results" / "reward_unit", ROOT / "results" / "reward_un
 def test_the_default_unit_is_what_the_rule_chooses_from_the_committed_runs():
     """The second protocol's rule re-applied to its committed runs, every cell in on both engines, gives
     the unit conf/config.yaml sets on either engine."""
-    from cpg_lab.config.compose import compose_config
     scores = cu.unit_scores(cu.read_runs(PROTOCOL_RUNS), cu.paper_scale())
     assert (scores.runs == cu.RUNS_PER_UNIT).all(), scores
     unit, why = cu.choose(scores)
