@@ -18,8 +18,8 @@ A 5000-trial run folder holds ~1.2 MB of trials plus its checkpoint and rollouts
 
 Unfinished runs are not copied (a reference result is a finished one).
 
-    python -m analysis.downsample outputs/multirun/paper_icub --to analysis/reference/paper_grid
-    python -m analysis.downsample --restore analysis/reference/paper_grid --to outputs/multirun
+    python -m analysis.downsample outputs/multirun/paper_icub --to results/paper_grid_rad
+    python -m analysis.downsample --restore results/paper_grid_rad --to outputs/multirun
 """
 
 from __future__ import annotations
@@ -154,7 +154,7 @@ def restore_runs(reference, outputs) -> list[Path]:
 def main(argv=None) -> int:
     a = argparse.ArgumentParser(prog="python -m analysis.downsample", description=__doc__.split("\n")[0])
     a.add_argument("paths", nargs="+", help="run or sweep folders (e.g. outputs/multirun/paper_icub)")
-    a.add_argument("--to", required=True, help="destination (e.g. analysis/reference/paper_grid)")
+    a.add_argument("--to", required=True, help="destination (e.g. results/paper_grid_rad)")
     a.add_argument("--every", type=int, default=25, help="trials per row (25)")
     a.add_argument("--rollouts", choices=("last", "all", "none"), default="last")
     a.add_argument("--restore", action="store_true",

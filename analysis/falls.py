@@ -1,5 +1,5 @@
 """python -m analysis.falls [ROOT ...] [--window 50] [--csv FILE]: the runs that fell, counted over every run
-folder under the ROOTs (default: the committed ones, results/ and analysis/reference/), per experiment.
+folder under the ROOTs (default: the committed ones, results/), per experiment.
 
 A run fell when its final reward ended below a tenth of the peak of its moving average
 (learning_speed.fall: ``FELL_FRACTION`` of the peak of the ``--window``-trial moving average). An
@@ -22,7 +22,7 @@ from .loading import NoRunsError, load_runs, same_numbers_key
 from .markdown import table as markdown_table
 
 _REPO = Path(__file__).resolve().parents[1]
-ROOTS = (_REPO / "results", _REPO / "analysis" / "reference")  # where runs are committed (results/README.md)
+ROOTS = (_REPO / "results",)  # where runs are committed (results/README.md)
 COLUMNS = ["experiment", "runs", "counted", "not_counted", "fell", "fallen"]
 TOTAL = "all (each run once)"
 
@@ -78,7 +78,7 @@ def to_markdown(counts: pd.DataFrame, window: int) -> str:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m analysis.falls", description=__doc__.splitlines()[0])
     p.add_argument("roots", nargs="*", help="folders whose sub-folders are the experiments (default: "
-                   "results/ and analysis/reference/)")
+                   "results/)")
     p.add_argument("--window", type=int, default=50, help="moving-average window, trials (50)")
     p.add_argument("--csv", help="also write the counts to this CSV file")
     a = p.parse_args(argv)

@@ -1,8 +1,8 @@
 """What a finished sweep cost: per experiment × hand, runs, core-hours, seconds per run, and the wall
 time on N cores — from the runs' own result.json (``wall_time_s``: the run's time in its trial loop,
-summed over resumes), so it also reads the small reference copies committed under results/ (and analysis/reference/).
+summed over resumes), so it also reads the small reference copies committed under results/.
 
-    python benchmarks/grid_cost.py analysis/reference/paper_grid [--cores 2] [--seeds 5]
+    python benchmarks/grid_cost.py results/paper_grid_rad [--cores 2] [--seeds 5]
 
 The wall time on N cores is the core-hours / N: what the sweep takes with N jobs in parallel and
 nothing else on the machine (the runs' times were measured with both cores busy).

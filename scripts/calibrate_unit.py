@@ -2,7 +2,7 @@
 final reward on the declared cells, per unit and engine, scored against the paper's scale, and the rule's choice.
 
     python scripts/calibrate_unit.py results/reward_unit results/reward_unit_mujoco \
-        analysis/reference/paper_grid analysis/reference/paper_grid_mujoco
+        results/paper_grid_rad results/paper_grid_rad_mujoco
 
 Reads every finished run (result.json) under the folders, keeps those of the protocol's cells, prints one
 row per engine × unit (runs found of the 24, G, s) and the pooled scores, and the choice once every cell

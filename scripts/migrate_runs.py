@@ -1,8 +1,8 @@
 """Rewrite committed run folders of an earlier schema on today's, once, so that no reader of an older
 schema is needed (docs/architecture.md, "Configs").
 
-    python scripts/migrate_runs.py results analysis/reference          # rewrites in place
-    python scripts/migrate_runs.py --check results analysis/reference  # exit 1 if a folder needs it
+    python scripts/migrate_runs.py results          # rewrites in place
+    python scripts/migrate_runs.py --check results  # exit 1 if a folder needs it
 
 What an earlier schema wrote differently, and its place today:
 - the config (`.hydra/config.yaml`, `run_config/config.yaml`) and the kept identity

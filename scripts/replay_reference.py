@@ -4,7 +4,7 @@ carries its parameters, replayed under today's code (python -m cpg_lab.replay's 
 Prints one line per root — runs replayed, how many match (out and q_des bit for bit at the record's
 precision, the object's angle within cpg_lab.replay.ANGLE_TOLERANCE), the largest angle difference —
 and every run that does not match; exits 1 if any does not. A refactor proves itself with it on the
-committed grids, e.g. ``python scripts/replay_reference.py analysis/reference/paper_grid``."""
+committed grids, e.g. ``python scripts/replay_reference.py results/paper_grid_rad``."""
 from __future__ import annotations
 
 import argparse

@@ -119,11 +119,11 @@ def test_autocorrelation_period_of_a_known_sine():
     assert autocorrelation_period(0.5 + 0.4 * np.sin(2 * np.pi * np.arange(300) / 23.6)) == pytest.approx(23.6, abs=0.1)
 
 
-@pytest.mark.parametrize("grid", ["paper_grid", "paper_grid_mujoco"])
+@pytest.mark.parametrize("grid", ["paper_grid_rad", "paper_grid_rad_mujoco"])
 def test_table5_swings_of_the_committed_grids_are_the_signals_period(grid):
     """Every seed of the committed grids' Table 5 cell (DLR/HIT II, spheres, CPG-H, the last rollout):
     the swing one_swing reads is the signal's period by the autocorrelation within 3 samples."""
-    folders = sorted((ROOT / "analysis" / "reference" / grid).glob("paper_dlr*/cpg=H,object=sphere_*,seed=*/rollouts"))
+    folders = sorted((ROOT / "results" / grid).glob("paper_dlr*/cpg=H,object=sphere_*,seed=*/rollouts"))
     assert len(folders) == 15
     for folder in folders:
         out = pd.read_parquet(sorted(folder.glob("trial_*.parquet"))[-1], columns=["out.FE_I"])["out.FE_I"]

@@ -113,12 +113,12 @@ def test_bad_input_is_one_line_and_exit_2(args, needle):
     assert res.returncode == 2 and res.stderr.strip().splitlines() == [f"error: {needle}"], res.stderr
 
 
-@pytest.mark.parametrize("grid, engine", [("paper_grid", "pybullet"), ("paper_grid_mujoco", "mujoco")])
+@pytest.mark.parametrize("grid, engine", [("paper_grid_rad", "pybullet"), ("paper_grid_rad_mujoco", "mujoco")])
 def test_the_rad_row_on_the_committed_grid_is_the_analysis_reading(grid, engine):
     from analysis.loading import load_runs
-    dirs = sorted((ROOT / "analysis" / "reference" / grid).glob("paper_*/cpg=*,object=sphere_small,seed=[012]"))
+    dirs = sorted((ROOT / "results" / grid).glob("paper_*/cpg=*,object=sphere_small,seed=[012]"))
     assert len(dirs) == cu.RUNS_PER_UNIT
-    row = cu.unit_scores(cu.read_runs([ROOT / "analysis" / "reference" / grid]), cu.paper_scale())
+    row = cu.unit_scores(cu.read_runs([ROOT / "results" / grid]), cu.paper_scale())
     row = row[(row.engine == engine) & (row.unit == "rad")].iloc[0]
     # the final reward from the downsampled trials themselves: means of 25-trial means, equal to rounding
     loaded = load_runs(dirs, quiet=True).runs
@@ -127,7 +127,7 @@ def test_the_rad_row_on_the_committed_grid_is_the_analysis_reading(grid, engine)
 
 
 PROTOCOL_RUNS = [ROOT / "results" / "reward_unit", ROOT / "results" / "reward_unit_mujoco",
-                 ROOT / "analysis" / "reference" / "paper_grid", ROOT / "analysis" / "reference" / "paper_grid_mujoco"]
+                 ROOT / "results" / "paper_grid_rad", ROOT / "results" / "paper_grid_rad_mujoco"]
 
 
 def test_the_default_unit_is_what_the_rule_chooses_from_the_committed_runs():

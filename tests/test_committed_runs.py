@@ -21,8 +21,8 @@ from cpg_lab.app import experiment
 from cpg_lab.app.outputs import FIRST_HYDRA, IDENTITY
 from cpg_lab.config.schema import with_defaults
 
-COMMITTED = [ROOT / "results", ROOT / "analysis" / "reference"]
-RAD_RUN = ROOT / "analysis/reference/paper_grid/paper_icub/cpg=H,object=sphere_small,seed=0"
+COMMITTED = [ROOT / "results"]
+RAD_RUN = ROOT / "results/paper_grid_rad/paper_icub/cpg=H,object=sphere_small,seed=0"
 _spec = importlib.util.spec_from_file_location("migrate_runs", ROOT / "scripts" / "migrate_runs.py")
 migrate = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(migrate)
@@ -87,10 +87,10 @@ def identity_of(overrides=()) -> str:
 
 
 @pytest.mark.parametrize("run", [
-    "analysis/reference/paper_grid/paper_icub/cpg=H,object=sphere_small,seed=0",
-    "analysis/reference/paper_grid/paper_dlr/cpg=C,object=cube_large,seed=3",
-    "analysis/reference/paper_grid_mujoco/paper_dlr_mujoco/cpg=C,object=cube_large,seed=1",
-    "analysis/reference/paper_grid_mujoco/paper_icub_mujoco/cpg=S,object=sphere_medium,seed=4",
+    "results/paper_grid_rad/paper_icub/cpg=H,object=sphere_small,seed=0",
+    "results/paper_grid_rad/paper_dlr/cpg=C,object=cube_large,seed=3",
+    "results/paper_grid_rad_mujoco/paper_dlr_mujoco/cpg=C,object=cube_large,seed=1",
+    "results/paper_grid_rad_mujoco/paper_icub_mujoco/cpg=S,object=sphere_medium,seed=4",
     "results/reward_unit/reward_unit/cpg=H,hand=icub,object=sphere_small,seed=0,task.reward_unit=turn",
 ])
 def test_a_committed_runs_identity_is_what_its_command_composes_today(run):

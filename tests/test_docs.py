@@ -46,7 +46,7 @@ def test_nothing_cites_a_document_outside_the_repository():
     assert not OUTSIDE.search("Eq. 13 of the paper (Sect. 3); docs/physics.md")
     hits = []
     for path in tracked("*.py", "*.md", "*.yaml", "*.toml", "*.sh", "*.ipynb", "*.txt", ".ci/*"):
-        if path.relative_to(ROOT).as_posix().startswith(("results/", "analysis/reference/")) \
+        if path.relative_to(ROOT).as_posix().startswith("results/") \
                 or path == Path(__file__).resolve():
             continue
         for n, line in enumerate(path.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
@@ -58,16 +58,16 @@ def test_nothing_cites_a_document_outside_the_repository():
 FIGURES = ROOT / "results" / "paper_grid_figures"
 
 
-@pytest.mark.parametrize("engine, folder", [("MuJoCo", "paper_grid_mujoco"), ("PyBullet", "paper_grid")])
+@pytest.mark.parametrize("engine, folder", [("MuJoCo", "paper_grid_rad_mujoco"), ("PyBullet", "paper_grid_rad")])
 def test_reproduction_md_status_row_is_what_grid_cost_reads_from_the_committed_runs(engine, folder):
     p = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "grid_cost.py"),
-                        str(ROOT / "analysis" / "reference" / folder), "--seeds", "5", "--markdown", engine],
+                        str(ROOT / "results" / folder), "--seeds", "5", "--markdown", engine],
                        capture_output=True, text=True, check=True)
     row = p.stdout.strip()
     doc = REPRODUCTION.read_text(encoding="utf-8")
     assert row in doc.splitlines(), (
         f"docs/reproduction.md's {engine} status row is not the committed runs' — "
-        f"`python benchmarks/grid_cost.py analysis/reference/{folder} --seeds 5 --markdown {engine}` prints:\n{row}")
+        f"`python benchmarks/grid_cost.py results/{folder} --seeds 5 --markdown {engine}` prints:\n{row}")
     finished, total = map(int, re.match(r"\| \w+ \| (\d+) of (\d+) \|", row).groups())
     left = re.search(rf"{engine}'s other (\d+)\s+runs", doc)
     assert (left is None) == (finished == total), "the runs still to make are named while some are, and only then"
@@ -179,10 +179,10 @@ def test_reproduction_md_falls_are_the_committed_count():
     doc = reproduction_prose()
     falls = pd.read_csv(ROOT / "results" / "falls.csv").set_index("experiment")
     n = runs_the_tables_read()
-    for folder, engine in (("paper_grid_mujoco", "mujoco"), ("paper_grid", "pybullet")):
+    for folder, engine in (("paper_grid_rad_mujoco", "mujoco"), ("paper_grid_rad", "pybullet")):
         assert falls.loc[folder, "counted"] == n[engine], f"falls.csv counted {folder} on other runs than the tables"
     said = re.search(r"None of the (\d+) MuJoCo runs nor the (\d+) PyBullet ones", doc)
-    assert said and falls.loc[["paper_grid_mujoco", "paper_grid"], "fell"].sum() == 0
+    assert said and falls.loc[["paper_grid_rad_mujoco", "paper_grid_rad"], "fell"].sum() == 0
     total = re.search(r"Over every committed run, (\d+) of (\d+) fell", doc)
     every = falls.loc[TOTAL]
     assert total and (int(total.group(1)), int(total.group(2))) == (every["fell"], every["counted"])
@@ -275,7 +275,7 @@ def test_reproduction_md_gap_shares_are_the_committed_grid_and_factorial():
     import pandas as pd
     from analysis import factorial as fx
     from cpg_lab.records import read_result
-    grids = {"MuJoCo": "paper_grid_mujoco", "PyBullet": "paper_grid"}
+    grids = {"MuJoCo": "paper_grid_rad_mujoco", "PyBullet": "paper_grid_rad"}
     found = GAP.findall(reproduction_prose())
     assert "MuJoCo" in {f[0] for f in found}, "the doc's gap-share sentence for MuJoCo is not found"
     for engine, dlr, icub, gap, model_gap, model_icub, model_dlr, share in found:
@@ -287,7 +287,7 @@ def test_reproduction_md_gap_shares_are_the_committed_grid_and_factorial():
         for hand in ("dlr", "icub"):
             means = []
             for obj, cpg in blocks.itertuples(index=False):
-                runs = list((ROOT / "analysis" / "reference" / grids[engine]).glob(
+                runs = list((ROOT / "results" / grids[engine]).glob(
                     f"paper_{hand}*/cpg={cpg},object={obj},seed=*/result.json"))
                 assert len(runs) == 5, (engine, hand, obj, cpg)
                 means.append(sum(read_result(r.parent)["final_reward"] for r in runs) / 5)

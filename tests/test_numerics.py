@@ -64,7 +64,7 @@ def test_committed_twins_made_by_another_sweep_days_later_are_equal_bit_for_bit(
     days apart (some resumed from a checkpoint), is equal in every column of every committed
     trial row and in its final rewards — except where the grid's run predates cpg_lab/exact.py."""
     import json
-    grid = ROOT / "analysis" / "reference" / "paper_grid" / "paper_icub"
+    grid = ROOT / "results" / "paper_grid_rad" / "paper_icub"
     started = sorted((json.loads(f.read_text())["started_at"], f.parent.name) for f in grid.glob("*/result.json"))
     before_exact = {name for _, name in started[:icub_runs_before_exact()]}
     twins = sorted((ROOT / "results" / "opposition_vs_size" / "opposition_vs_size").glob(

@@ -79,7 +79,7 @@ def test_the_exponent_of_a_power_law_is_found_with_one_level_per_shape_and_cpg()
 
 
 def test_a_committed_rollouts_rotation_is_its_index_pushed_thumb_alone_and_coast_parts():
-    run = ROOT / "analysis" / "reference" / "paper_grid" / "paper_icub" / "cpg=H,object=sphere_small,seed=0"
+    run = ROOT / "results" / "paper_grid_rad" / "paper_icub" / "cpg=H,object=sphere_small,seed=0"
     ro = pd.read_parquet(sorted((run / "rollouts").glob("trial_*.parquet"))[-1])
     law = sl.law_terms(ro, 0.028, mu=1.0, hinge_torque=0.01)
     angle, contact = ro[OBJECT_ANGLE].to_numpy(), ro[CONTACT].to_numpy().astype(int)
