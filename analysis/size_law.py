@@ -25,14 +25,13 @@ import numpy as np
 import pandas as pd
 
 from cpg_lab.model.objects import object_radius
-from cpg_lab.records import CONTACT, OBJECT_ANGLE, dof_column, force_column, tip_column
+from cpg_lab.records import CONTACT, OBJECT_ANGLE, coast_share, dof_column, force_column, tip_column
 
 from .markdown import table as markdown_table
 from .measures import mean_upcrossings
 from .statistics import t_quantile
 
 INDEX_TOUCHING = (1, 3)   # contact states in which the index touches the object (records.CONTACT_STATES)
-ANY_TOUCHING = (1, 2, 3)
 LAW_COLUMNS = ["strokes", "rotation", "rotation_per_stroke", "travel_per_stroke", "transmission", "grip",
                "coast_share", "lever_m"]
 
@@ -51,13 +50,6 @@ def tip_travel(tip_xyz: np.ndarray, touching: np.ndarray) -> float:
     on = np.asarray(touching, dtype=bool)
     step = np.linalg.norm(np.diff(tip, axis=0), axis=1)
     return float(step[on[:-1] & on[1:]].sum())
-
-
-def coast_share(angle: np.ndarray, any_touching: np.ndarray) -> float:
-    """Share of the object's travel (sum of |Δangle|) made in steps that end with no finger touching."""
-    d = np.abs(np.diff(np.asarray(angle, dtype=float)))
-    total = d.sum()
-    return float(d[~np.asarray(any_touching, dtype=bool)[1:]].sum() / total) if total > 0 else np.nan
 
 
 def grip_ratio(force_in_contact: np.ndarray, mu: float, hinge_torque: float, radius: float) -> float:
@@ -85,7 +77,7 @@ def law_terms(ro: pd.DataFrame, radius: float, mu: float, hinge_torque: float) -
             "travel_per_stroke": travel,
             "transmission": per_stroke * radius / travel if strokes and travel > 0 else np.nan,
             "grip": grip_ratio(ro[force_column("index")].to_numpy()[index_on], mu, hinge_torque, radius),
-            "coast_share": coast_share(angle, np.isin(contact, ANY_TOUCHING)),
+            "coast_share": coast_share(angle, contact),
             "lever_m": float(np.hypot(tip[index_on, 0], tip[index_on, 1]).mean()) if index_on.any() else np.nan}
 
 

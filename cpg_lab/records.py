@@ -34,7 +34,7 @@ import pandas as pd
 from cpg_lab.config.schema import LEARNER_SCHEMAS, ControllerConfig, RunConfig, with_defaults
 
 __all__ = ["SCHEMA_VERSION", "DOF_SLOTS", "CONTACT_STATES", "CONTROL_DT", "FINAL_FRACTION",
-           "final_trials", "final_reward", "read_run", "RunRecord", "Rollout"]
+           "final_trials", "final_reward", "read_run", "RunRecord", "Rollout", "contact_fractions", "coast_share"]
 
 # 1: result.json without a version, rollouts without their parameters; 2: with them; 3: the per-trial
 # object is TRIAL_OBJECT (it was `object`, the name of the run's own key). The committed runs of 1 and 2
@@ -107,6 +107,15 @@ def contact_fractions(contact) -> np.ndarray:
     """The fraction of steps in each of CONTACT_STATES, from a rollout's CONTACT codes (clipped to them)."""
     c = np.asarray(contact, dtype=int).clip(0, len(CONTACT_STATES) - 1)
     return np.bincount(c, minlength=len(CONTACT_STATES)) / max(len(c), 1)
+
+
+def coast_share(object_angle, contact) -> float:
+    """The share of the object's travel (the sum of |Δ OBJECT_ANGLE| over control steps, from the start
+    state's angle 0) made in steps that end with no finger touching it (CONTACT 0): ~1 for one flick and
+    a long coast, ~0 for an object turned only while pushed; 0 for an object that never moves."""
+    travel = np.abs(np.diff(np.asarray(object_angle, dtype=float), prepend=0.0))
+    total = travel.sum()
+    return float(travel[np.asarray(contact) == 0].sum() / total) if total > 0 else 0.0
 
 
 def control_step(cfg: Any) -> float:

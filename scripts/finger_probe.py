@@ -38,6 +38,7 @@ from cpg_lab.config.compose import compose_config  # noqa: E402  (the real compo
 from analysis.measures import finger_alternations  # noqa: E402
 from cpg_lab.sim.engines import make_simulation  # noqa: E402  (PyBullet or MuJoCo, as physics=NAME chooses)
 from cpg_lab.model.hand import DOF_SLOTS  # noqa: E402
+from cpg_lab.records import coast_share  # noqa: E402  (written once: the size law reads it too)
 
 INDEX, THUMB = ("FE_I", "AA_I"), ("FE_T", "ROT_T")
 NU = (0.5, 6.0)            # Hz: the learner's range of ν
@@ -66,14 +67,6 @@ def outs(params: dict, t: np.ndarray) -> np.ndarray:
         if f"R.{s}" in params:
             o[:, i] = oscillation(t, params["nu"], params[f"R.{s}"], params[f"C.{s}"], params[f"phi.{s}"])
     return o
-
-
-def coast_share(object_angle: np.ndarray, contact: np.ndarray) -> float:
-    """The share of the object's travel (Σ |Δ angle| over control steps) made in steps that end with no
-    finger touching it: ~1 for one flick and a long coast, ~0 for an object that turns only while pushed."""
-    travel = np.abs(np.diff(object_angle, prepend=0.0))
-    total = travel.sum()
-    return float(travel[contact == 0].sum() / total) if total > 0 else 0.0
 
 
 def trial(sim, params: dict, t: np.ndarray) -> dict:

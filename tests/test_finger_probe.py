@@ -47,8 +47,3 @@ def test_probe_cell_parks_a_finger_and_repeats_itself():
     assert s.loc[2, "best_gain"] == (added["reward"] / best["reward"]).max()
 
 
-def test_coast_share_counts_travel_without_contact():
-    angle = np.array([0.0, 1.0, 2.0, 2.5, 2.5, 2.0])      # steps travel 0, 1, 1, 0.5, 0, 0.5 rad
-    contact = np.array([1, 1, 0, 0, 0, 2], dtype=np.int8)  # steps 2-4 end untouched: 1 + 0.5 + 0 of 3
-    assert fp.coast_share(angle, contact) == 0.5
-    assert fp.coast_share(np.zeros(4), np.zeros(4, dtype=np.int8)) == 0.0

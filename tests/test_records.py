@@ -110,3 +110,13 @@ def test_a_corrupt_result_json_is_named_corrupt_everywhere(run_folder, tmp_path)
     kept = lambda p: ".hydra" not in p.parts and p.name != "run.log"   # noqa: E731 - Hydra's own, rewritten per launch
     assert {p: p.read_bytes() for p in folder.rglob("*") if p.is_file() and kept(p)} == \
         {p: b for p, b in before.items() if kept(p)}
+
+
+def test_coast_share_is_the_travel_made_in_steps_that_end_untouched():
+    # from the start state's angle 0: the steps travel 0.5, 0.5, 1, 0.5, 0, 0.5 rad (3 in all)
+    angle = np.array([0.5, 1.0, 2.0, 2.5, 2.5, 2.0])
+    contact = np.array([1, 1, 0, 0, 0, 2], dtype=np.int8)   # steps 2-4 end untouched: 1 + 0.5 + 0 of 3
+    assert records.coast_share(angle, contact) == 0.5
+    assert records.coast_share(angle, np.zeros(6, dtype=np.int8)) == 1.0      # a flick's coast, all of it
+    assert records.coast_share(angle, np.full(6, 3, dtype=np.int8)) == 0.0    # turned only while held
+    assert records.coast_share(np.zeros(4), np.zeros(4, dtype=np.int8)) == 0.0  # no travel, no coast

@@ -55,11 +55,6 @@ def test_a_finger_that_rolls_the_object_without_slip_transmits_one(radius):
     assert law["grip"] == pytest.approx(1.0 * 2.0 / (0.01 / radius))
 
 
-def test_half_the_travel_made_untouched_is_a_coast_share_of_one_half():
-    angle = np.r_[np.linspace(0, 1, 101), np.linspace(1, 2, 100)[1:]]
-    touching = np.r_[np.ones(101, bool), np.zeros(99, bool)]
-    assert sl.coast_share(angle, touching) == pytest.approx(0.5)
-
 
 def test_the_exponent_of_a_power_law_is_found_with_one_level_per_shape_and_cpg():
     rng = np.random.default_rng(0)
