@@ -125,3 +125,13 @@ def test_only_an_engines_own_modules_import_it():
         for engine, modules in allowed.items():
             if engine in top:
                 assert module_name(path) in modules, f"{module_name(path)} imports {engine}"
+
+
+def test_no_committed_run_inside_a_package():
+    """Runs are data: they live under results/, beside the packages (results/README.md), never in one."""
+    import subprocess
+    tracked = subprocess.run(["git", "ls-files", *PACKAGES], cwd=ROOT, capture_output=True, text=True,
+                             check=True).stdout.splitlines()
+    assert tracked, "git ls-files found none of the packages' files"
+    data = [p for p in tracked if p.endswith((".parquet", ".npz", "result.json", "identity.yaml"))]
+    assert data == [], f"committed runs inside a package: {data[:3]}"
