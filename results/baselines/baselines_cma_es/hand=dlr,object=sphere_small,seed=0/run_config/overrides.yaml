@@ -1,0 +1,5 @@
+- hand=dlr
+- object=sphere_small
+- seed=0
+- +experiment=baselines_cma_es
+- paths.output_dir=outputs

@@ -1,0 +1,5 @@
+- hand=dlr
+- object=sphere_small
+- seed=2
+- +experiment=baselines_cma_es
+- paths.output_dir=outputs

@@ -1,0 +1,5 @@
+- hand=icub
+- object=cube_large
+- seed=0
+- +experiment=baselines_cma_es
+- paths.output_dir=outputs

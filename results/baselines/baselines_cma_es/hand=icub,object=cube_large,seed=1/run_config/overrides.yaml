@@ -1,0 +1,5 @@
+- hand=icub
+- object=cube_large
+- seed=1
+- +experiment=baselines_cma_es
+- paths.output_dir=outputs

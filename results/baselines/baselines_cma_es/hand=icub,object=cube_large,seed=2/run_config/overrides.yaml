@@ -1,0 +1,5 @@
+- hand=icub
+- object=cube_large
+- seed=2
+- +experiment=baselines_cma_es
+- paths.output_dir=outputs
