@@ -40,3 +40,32 @@ def test_ppo_learns_a_few_trials_the_same_way_twice_and_keeps_a_finished_run(tmp
     assert json.loads((tmp_path / "a" / records.RESULT).read_text())["learner"] == "ppo"
     with pytest.raises(ConfigError, match="a finished run"):
         ppo.train(overrides, seed=1, trials=4, out=tmp_path / "a")
+
+
+def test_the_ppo_sweep_keeps_each_finished_run_as_it_ends_and_skips_it_again(tmp_path):
+    """scripts/baselines_ppo.sh with a stand-in for Python that finishes one run and fails the next: the
+    finished one is in REF at once (a session cut short keeps it), the failed one is not; run again, only
+    the runs not in REF are asked for."""
+    import os
+    from conftest import ROOT
+    log, stub, ref = tmp_path / "calls", tmp_path / "python", tmp_path / "ref"
+    seen = tmp_path / "seen"   # what REF holds while a later run goes on
+    stub.write_text(f'#!/bin/sh\necho "$@" >> {log}\nout=$4\nmkdir -p "$out"\n'
+                    f'case "$out" in *cube_large*) ls {ref} >> {seen}; exit 1 ;; esac\n'
+                    'echo "{}" > "$out/result.json"\n')
+    stub.chmod(0o755)
+    env = {**os.environ, "SEEDS": "0", "JOBS": "1", "PYTHON": str(stub), "OUTPUT_DIR": str(tmp_path / "out")}
+    script = str(ROOT / "scripts" / "baselines_ppo.sh")
+    assert subprocess.run(["bash", script, str(ref)], env=env, timeout=60).returncode == 0
+    first = log.read_text().splitlines()
+    assert len(first) == 4 and all(c.startswith("-m cpg_lab.baselines.ppo --out ") for c in first)
+    kept = sorted(p.name for p in ref.iterdir())
+    assert kept == ["hand=dlr,object=sphere_small,seed=0", "hand=icub,object=sphere_small,seed=0"]
+    assert all((ref / k / records.RESULT).is_file() for k in kept)
+    # icub: sphere_small, then cube_large (fails); dlr the same: each failing run saw the runs before it kept
+    assert seen.read_text().split() == [kept[1], *kept]
+    log.unlink()
+    assert subprocess.run(["bash", script, str(ref)], env=env, timeout=60).returncode == 0
+    again = log.read_text().splitlines()
+    assert sorted(c.split()[3].rsplit("/", 1)[1] for c in again) == [
+        "hand=dlr,object=cube_large,seed=0", "hand=icub,object=cube_large,seed=0"]
