@@ -38,6 +38,19 @@ def test_ppo_learns_a_few_trials_the_same_way_twice_and_keeps_a_finished_run(tmp
     assert len(a) == 4 and np.array_equal(a[records.REWARD], b[records.REWARD]) and (a[records.REWARD] >= 0).all()
     assert first["final_reward"] == second["final_reward"] == a[records.REWARD].iloc[-1]  # 5% of 4: the last
     assert json.loads((tmp_path / "a" / records.RESULT).read_text())["learner"] == "ppo"
+    # the policy is kept, learned the same way twice, and acts on a normalised observation
+    import gymnasium
+    from stable_baselines3 import PPO
+    pa, pb = (PPO.load(tmp_path / d / ppo.POLICY, device="cpu").policy.state_dict() for d in "ab")
+    assert pa.keys() == pb.keys() and all(np.array_equal(pa[k].numpy(), pb[k].numpy()) for k in pa)
+    norm = np.load(tmp_path / "a" / ppo.NORMALISER)
+    env = gymnasium.make("cpg_lab/HandRotate-v0", overrides=overrides)
+    obs, _ = env.reset(seed=1)
+    assert norm["obs_mean"].shape == obs.shape and (norm["obs_var"] > 0).all()
+    x = np.clip((obs - norm["obs_mean"]) / np.sqrt(norm["obs_var"] + norm["epsilon"]), -norm["clip_obs"], norm["clip_obs"])
+    action, _ = PPO.load(tmp_path / "a" / ppo.POLICY, device="cpu").predict(x, deterministic=True)
+    assert action.shape == env.action_space.shape and np.isfinite(action).all()
+    env.close()
     with pytest.raises(ConfigError, match="a finished run"):
         ppo.train(overrides, seed=1, trials=4, out=tmp_path / "a")
 

@@ -3,7 +3,8 @@
     python -m cpg_lab.baselines.ppo --out DIR [--seed 0] [--trials 5000] hand=dlr object=sphere_small physics=mujoco
 
 Writes DIR/trials.parquet (one row per episode = trial: `trial`, `reward`, the episode's return, which
-is the trial's reward) and, last, DIR/result.json (the final reward over the last 5% of trials, as
+is the trial's reward), the learned policy and its observation normaliser (DIR/policy.zip,
+DIR/normaliser.npz) and, last, DIR/result.json (the final reward over the last 5% of trials, as
 Tables 3 and 4 read it). A finished DIR is never run again; an unfinished one starts again from trial 0
 (stable-baselines3 keeps no state a run could resume from bit for bit). Bad input: one line, exit 2.
 """
@@ -27,6 +28,7 @@ PPO_SETTINGS = dict(learning_rate=3e-4, n_steps=2048, batch_size=64, n_epochs=10
                     clip_range=0.2, ent_coef=0.0, vf_coef=0.5, max_grad_norm=0.5)
 NET_ARCH = [64, 64]
 EXTRA = 'pip install -e ".[baselines]"'
+POLICY, NORMALISER = "policy.zip", "normaliser.npz"   # beside trials.parquet, written before result.json
 
 
 def _sb3():
@@ -70,10 +72,21 @@ def train(overrides, seed: int, trials: int, out: Path, n_steps: int | None = No
                     **settings)
     start = time.time()
     model.learn(total_timesteps=trials * steps + settings["n_steps"], callback=Episodes())
+    keep_policy(out, model, venv)
     venv.close()
     return write_run(out, rewards[:trials], seed, overrides,
                      {"settings": {**settings, "net_arch": NET_ARCH}, "stable_baselines3": sb3.__version__,
                       "torch": torch.__version__, "wall_time_s": time.time() - start})
+
+
+def keep_policy(out: Path, model, venv) -> None:
+    """The learned policy (SB3's own file, `PPO.load(POLICY)`) and the observation normaliser it acts
+    through (NORMALISER: VecNormalize's running mean and variance, its clip and epsilon), so that what
+    PPO learned can be run again without learning it again."""
+    out.mkdir(parents=True, exist_ok=True)
+    model.save(out / POLICY)
+    np.savez(out / NORMALISER, obs_mean=venv.obs_rms.mean, obs_var=venv.obs_rms.var,
+             clip_obs=np.float64(venv.clip_obs), epsilon=np.float64(venv.epsilon))
 
 
 def write_run(out: Path, rewards, seed: int, overrides, extra: dict | None = None) -> dict:
