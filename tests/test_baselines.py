@@ -51,6 +51,17 @@ def test_ppo_learns_a_few_trials_the_same_way_twice_and_keeps_a_finished_run(tmp
     action, _ = PPO.load(tmp_path / "a" / ppo.POLICY, device="cpu").predict(x, deterministic=True)
     assert action.shape == env.action_space.shape and np.isfinite(action).all()
     env.close()
+    # its noise-free episode, written as a CPG run's rollout: the episode's q_des run again as one trial
+    # turned the object the same (last_episode checks it bit for bit), and the reward is the task's
+    path = ppo.write_last_episode(tmp_path / "a")
+    assert path == tmp_path / "a" / records.ROLLOUTS / "trial_000003.parquet"
+    frame, reward = ppo.last_episode(tmp_path / "a")
+    assert pd.read_parquet(path).equals(frame) and len(frame) == env.unwrapped.steps
+    assert {records.dof_column("out", s) for s in records.DOF_SLOTS} <= set(frame.columns)
+    assert frame[[records.dof_column("out", s) for s in records.DOF_SLOTS]].to_numpy().min() >= 0.0
+    assert reward >= 0 and records.CONTACT in frame
+    with pytest.raises(ConfigError, match="not a finished PPO run"):
+        ppo.last_episode(tmp_path)
     with pytest.raises(ConfigError, match="a finished run"):
         ppo.train(overrides, seed=1, trials=4, out=tmp_path / "a")
 

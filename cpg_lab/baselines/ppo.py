@@ -1,6 +1,7 @@
 """PPO on `cpg_lab/HandRotate-v0` with the settings docs/baselines.md fixed before its runs.
 
     python -m cpg_lab.baselines.ppo --out DIR [--seed 0] [--trials 5000] hand=dlr object=sphere_small physics=mujoco
+    python -m cpg_lab.baselines.ppo --rollout DIR     # its noise-free last episode, as a CPG run's rollout
 
 Writes DIR/trials.parquet (one row per episode = trial: `trial`, `reward`, the episode's return, which
 is the trial's reward), the learned policy and its observation normaliser (DIR/policy.zip,
@@ -89,6 +90,64 @@ def keep_policy(out: Path, model, venv) -> None:
              clip_obs=np.float64(venv.clip_obs), epsilon=np.float64(venv.epsilon))
 
 
+def normalised(obs: np.ndarray, norm) -> np.ndarray:
+    """The observation as the policy learned to read it: VecNormalize's (obs − mean) / √(var + ε), clipped."""
+    return np.clip((obs - norm["obs_mean"]) / np.sqrt(norm["obs_var"] + norm["epsilon"]),
+                   -norm["clip_obs"], norm["clip_obs"])
+
+
+def last_episode(run_dir: Path) -> tuple[pd.DataFrame, float]:
+    """The kept policy's noise-free episode (its mean actions, from the run's seed) as a rollout file's
+    columns (cpg_lab/rollout.py), with the episode's reward. The episode's q_des, run again as one trial
+    from the same start state, must give the same rotation bit for bit: the same engine steps (checked)."""
+    sb3, _torch = _sb3()
+    import gymnasium
+
+    import cpg_lab.envs
+    from cpg_lab.rollout import rollout_columns
+
+    run_dir = Path(run_dir)
+    result = records.read_result(run_dir)
+    if result is None or result.get("learner") != "ppo":
+        raise ConfigError(f"{run_dir}: not a finished PPO run (no result.json whose learner is ppo)")
+    if not (run_dir / POLICY).is_file() or not (run_dir / NORMALISER).is_file():
+        raise ConfigError(f"{run_dir}: no {POLICY} and {NORMALISER} (a PPO run made before they were kept)")
+    model = sb3.PPO.load(run_dir / POLICY, device="cpu")
+    norm = np.load(run_dir / NORMALISER)
+    env = gymnasium.make(cpg_lab.envs.HAND_ROTATE, overrides=list(result["overrides"]))
+    try:
+        obs, _ = env.reset(seed=int(result["seed"]))
+        outs, done, info = [], False, {}
+        while not done:
+            action, _ = model.predict(normalised(obs, norm), deterministic=True)
+            action = np.clip(action, -1.0, 1.0)
+            outs.append((action.astype(np.float64) + 1.0) / 2.0)
+            obs, _reward, done, _truncated, info = env.step(action)
+        sim, steps = env.unwrapped.sim, env.unwrapped.steps
+        out = np.array(outs)
+        record = sim.run_trial(sim.hand.out_to_q_des(out), sensing="full")
+        if record.rotation != info["object_angle"]:
+            raise RuntimeError(f"{run_dir}: the episode's q_des run as a trial turned {record.rotation!r} rad, "
+                               f"the episode {info['object_angle']!r}")
+        dt = records.control_step(env.unwrapped.cfg)
+        return pd.DataFrame(rollout_columns(out, record, steps, dt)), sim.reward(record)
+    finally:
+        env.close()
+
+
+def write_last_episode(run_dir: Path) -> Path:
+    """rollouts/trial_<last>.parquet of a finished PPO run: last_episode's columns."""
+    import io
+    frame, _reward = last_episode(run_dir)
+    trials = int(records.read_result(Path(run_dir))["trials"])
+    path = Path(run_dir) / records.ROLLOUTS / f"trial_{trials - 1:06d}.parquet"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    buf = io.BytesIO()
+    frame.to_parquet(buf, index=False)
+    records.atomic_write_bytes(path, buf.getvalue())
+    return path
+
+
 def write_run(out: Path, rewards, seed: int, overrides, extra: dict | None = None) -> dict:
     """A PPO run's folder as analysis/baselines.py reads it: trials.parquet (a row per episode), then
     result.json (learner "ppo", the seed, the overrides, the final reward over the last 5% of trials)."""
@@ -104,11 +163,18 @@ def write_run(out: Path, rewards, seed: int, overrides, extra: dict | None = Non
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cpg_lab.baselines.ppo", description=__doc__.split("\n\n")[0])
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, as run.py's (hand=dlr object=cube_large ...)")
-    ap.add_argument("--out", required=True, type=Path)
+    ap.add_argument("--out", type=Path, help="the run's folder (required unless --rollout)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--trials", type=int, default=5000)
+    ap.add_argument("--rollout", type=Path, metavar="RUN",
+                    help="write a finished run's noise-free last episode as rollouts/trial_<last>.parquet")
     a = ap.parse_args(argv)
     try:
+        if a.rollout is not None:
+            print(f"ppo: {write_last_episode(a.rollout)}")
+            return 0
+        if a.out is None:
+            raise ConfigError("--out DIR: where the run is written (or --rollout RUN for a finished run's episode)")
         if a.trials < 1:
             raise ConfigError(f"--trials {a.trials}: must be at least 1")
         result = train(a.overrides, a.seed, a.trials, a.out)
