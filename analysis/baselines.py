@@ -202,7 +202,7 @@ def plot(curve: pd.DataFrame):
         ax.set_title(f"{hand_label(hand)}, {obj.replace('_', ' ')}", fontsize=10)
         ax.set_xlabel("trials of experience")
         ax.grid(alpha=0.3)
-    np.atleast_1d(axes)[0].set_ylabel("reward (mean over seeds, band: their range)")
+    np.atleast_1d(axes)[0].set_ylabel("reward (mean of seeds; band: range)")
     handles, labels = np.atleast_1d(axes)[0].get_legend_handles_labels()
     if handles:
         fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)

@@ -1,0 +1,106 @@
+"""python scripts/step_convergence.py RUN... [--csv FILE]: is a learned motion's rotation the physics' or the
+physics step's? Each MuJoCo run's last rollout (a CPG run's, or a PPO run's from `python -m
+cpg_lab.baselines.ppo --rollout`) is run again as one trial from its q_des at the engine's step, at half
+and at a quarter of it, and on PyBullet; the rotation at each, with the index command's rhythm
+(analysis.measures.rhythm). A motion is resolved by the step where the quarter step changes its rotation
+by at most RESOLVED of it (docs/baselines.md, "Is the motion the physics'?", set before PPO's runs were
+read). Prints a Markdown table; --csv also writes its rows."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from analysis.markdown import table as markdown_table  # noqa: E402
+from analysis.measures import rhythm  # noqa: E402
+from cpg_lab import records  # noqa: E402
+from cpg_lab.config.errors import ConfigError  # noqa: E402
+from cpg_lab.envs.cpg_rotate import composed  # noqa: E402  (run.py's composition and checks)
+from cpg_lab.sim.engines import make_simulation  # noqa: E402
+
+RESOLVED = 0.10        # the largest change of |rotation| at a quarter of the step, as a share of it
+FRACTIONS = (1.0, 0.5, 0.25)
+
+
+def run_overrides(run: Path) -> list[str]:
+    """The overrides that made the run: a PPO run's from its result.json, a CPG run's from the Hydra
+    overrides of its first launch (launcher and output paths left out: they decide no number)."""
+    result = records.read_result(run)
+    if result is not None and result.get("learner") == "ppo":
+        return list(result["overrides"])
+    for folder in (records.FIRST_HYDRA, records.HYDRA):
+        path = run / folder / "overrides.yaml"
+        if path.is_file():
+            saved = yaml.safe_load(path.read_text()) or []
+            return [o for o in saved if not o.lstrip("+~").startswith(("hydra", "paths."))]
+    raise ConfigError(f"{run}: neither a PPO run's result.json nor a run's overrides.yaml")
+
+
+def trial_rotation(overrides: list[str], q_des: np.ndarray) -> float:
+    sim = make_simulation(composed(overrides))
+    try:
+        return float(sim.run_trial(q_des, sensing="full").rotation)
+    finally:
+        sim.close()
+
+
+def converge(run: Path) -> dict:
+    """One run: its index rhythm, then the rotation of its last rollout's q_des at each step fraction of
+    MuJoCo's and on PyBullet (the run's own overrides otherwise)."""
+    overrides = run_overrides(run)
+    rollouts = records.rollouts_of(run)
+    if not rollouts:
+        raise ConfigError(f"{run}: no rollout (for a PPO run: python -m cpg_lab.baselines.ppo --rollout {run})")
+    frame = rollouts[-1].frame()
+    cfg = composed(overrides)
+    if cfg.physics.engine != "mujoco":
+        raise ConfigError(f"{run}: a {cfg.physics.engine} run; this check halves MuJoCo's step (physics=mujoco)")
+    hand = cfg.hand.name
+    step = float(cfg.physics.mujoco.timestep[hand])
+    q_des = frame[[records.dof_column("q_des", s) for s in records.DOF_SLOTS]].to_numpy()
+    t = frame[records.TIME].to_numpy()
+    _centre, amplitude, hz = rhythm(frame[records.dof_column("q_des", "FE_I")].to_numpy(), t)
+    row = {"run": str(run), "hand": hand, "object": cfg.object.name, "index_hz": hz,
+           "index_amplitude_rad": amplitude, "recorded": float(frame[records.OBJECT_ANGLE].iloc[-1])}
+    for f in FRACTIONS:
+        row[f"step_{f:g}"] = trial_rotation([*overrides, f"physics.mujoco.timestep.{hand}={step * f!r}"], q_des)
+    row["pybullet"] = trial_rotation([o for o in overrides if o != "physics=mujoco"] + ["physics=pybullet"], q_des)
+    first, last = abs(row[f"step_{FRACTIONS[0]:g}"]), abs(row[f"step_{FRACTIONS[-1]:g}"])
+    row["change_at_quarter"] = (last - first) / first if first > 0 else float("nan")
+    row["resolved"] = bool(abs(row["change_at_quarter"]) <= RESOLVED)
+    return row
+
+
+def to_markdown(rows: pd.DataFrame) -> str:
+    head = ["run", "index rhythm (Hz)", *(f"rotation at step × {f:g} (rad)" for f in FRACTIONS),
+            "change at × 0.25", "PyBullet (rad)", "resolved"]
+    body = [["/".join(Path(r["run"]).parts[-2:]), f"{r['index_hz']:.1f}",
+             *(f"{r[f'step_{f:g}']:+.2f}" for f in FRACTIONS), f"{r['change_at_quarter']:+.1%}",
+             f"{r['pybullet']:+.2f}", "yes" if r["resolved"] else "no"] for r in rows.to_dict("records")]
+    return "\n".join(markdown_table(head, body)) + "\n"
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python scripts/step_convergence.py", description=__doc__.splitlines()[0])
+    p.add_argument("runs", nargs="+", type=Path)
+    p.add_argument("--csv", type=Path)
+    a = p.parse_args(argv)
+    try:
+        rows = pd.DataFrame([converge(run) for run in a.runs])
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    if a.csv:
+        rows.to_csv(a.csv, index=False, float_format="%.6g")
+    print(to_markdown(rows), end="")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
