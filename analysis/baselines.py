@@ -182,9 +182,11 @@ def to_markdown(table: pd.DataFrame, cells: pd.DataFrame, overall: str) -> str:
     rows2 = [[hand_label(c.hand), c.object, c.best_cpg or "—", fmt(c.best_mean),
               f"{fmt(c.ppo_mean)} [{fmt(c.ppo_ci_lo)}, {fmt(c.ppo_ci_hi)}]", c.verdict] for c in cells.itertuples()]
     n = int((cells["verdict"] == "below").sum())
+    seeds = sorted({int(s) for s in table["n_seeds"]}) or [0]
+    said = f"{seeds[0]}" if len(seeds) == 1 else f"{seeds[0]}–{seeds[-1]}"
     return "\n".join([*markdown_table(head, rows), "", *markdown_table(head2, rows2), "",
                       f"CPGs still beat deep RL here: **{overall}** (PPO below the best CPG learner on {n} of "
-                      f"{len(cells)} cells; 3 seeds a cell, MuJoCo, 5000 trials).", ""])
+                      f"{len(cells)} cells; {said} seeds a learner and cell, MuJoCo, 5000 trials).", ""])
 
 
 def plot(curve: pd.DataFrame):
