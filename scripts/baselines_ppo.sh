@@ -2,7 +2,7 @@
 # The PPO baseline's runs (docs/baselines.md): both hands × small sphere and large cube on MuJoCo, seeds
 # SEEDS (default 0 1 2), TRIALS each (default 5000), JOBS at a time (default 2). Needs the [baselines] extra.
 #   scripts/baselines_ppo.sh [REF]      REF (default results/baselines/ppo): where finished runs are kept
-# A finished run is copied into REF as soon as it ends (a session cut short keeps it) and skipped when
+# A finished run is copied into REF as soon as it ends (an interrupted sweep keeps it) and skipped when
 # run again; an unfinished one starts again.
 set -uo pipefail
 cd "$(dirname "$0")/.."

@@ -63,7 +63,7 @@ def converge(run: Path) -> dict:
         raise ConfigError(f"{run}: a {cfg.physics.engine} run; this check halves MuJoCo's step (physics=mujoco)")
     hand = cfg.hand.name
     step = float(cfg.physics.mujoco.timestep[hand])
-    q_des = frame[[records.dof_column("q_des", s) for s in records.DOF_SLOTS]].to_numpy()
+    q_des = frame[records.dof_columns("q_des")].to_numpy()
     t = frame[records.TIME].to_numpy()
     _centre, amplitude, hz = rhythm(frame[records.dof_column("q_des", "FE_I")].to_numpy(), t)
     row = {"run": str(run), "hand": hand, "object": cfg.object.name, "index_hz": hz,

@@ -68,7 +68,7 @@ def test_ppo_learns_a_few_trials_the_same_way_twice_and_keeps_a_finished_run(tmp
 
 def test_the_ppo_sweep_keeps_each_finished_run_as_it_ends_and_skips_it_again(tmp_path):
     """scripts/baselines_ppo.sh with a stand-in for Python that finishes one run and fails the next: the
-    finished one is in REF at once (a session cut short keeps it), the failed one is not; run again, only
+    finished one is in REF at once (an interrupted sweep keeps it), the failed one is not; run again, only
     the runs not in REF are asked for."""
     import os
     from conftest import ROOT

@@ -137,14 +137,12 @@ def last_episode(run_dir: Path) -> tuple[pd.DataFrame, float]:
 
 def write_last_episode(run_dir: Path) -> Path:
     """rollouts/trial_<last>.parquet of a finished PPO run: last_episode's columns."""
-    import io
+    from cpg_lab.app.outputs import write_parquet
     frame, _reward = last_episode(run_dir)
     trials = int(records.read_result(Path(run_dir))["trials"])
     path = Path(run_dir) / records.ROLLOUTS / f"trial_{trials - 1:06d}.parquet"
     path.parent.mkdir(parents=True, exist_ok=True)
-    buf = io.BytesIO()
-    frame.to_parquet(buf, index=False)
-    records.atomic_write_bytes(path, buf.getvalue())
+    write_parquet(path, frame)
     return path
 
 
