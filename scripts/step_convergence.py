@@ -4,7 +4,9 @@ cpg_lab.baselines.ppo --rollout`) is run again as one trial from its q_des at th
 and at a quarter of it, and on PyBullet; the rotation at each, with the index command's rhythm
 (analysis.measures.rhythm). A motion is resolved by the step where the quarter step changes its rotation
 by at most RESOLVED of it (docs/baselines.md, "Is the motion the physics'?", set before PPO's runs were
-read). Prints a Markdown table; --csv also writes its rows."""
+read). A PPO run's policy acts on what it observes, so its commands replayed at another step are no longer
+its own: it is also run closed loop at each step (and on PyBullet), the same bar applied. Prints a
+Markdown table (and the closed-loop one where there are PPO runs); --csv also writes its rows."""
 from __future__ import annotations
 
 import argparse
@@ -71,10 +73,21 @@ def converge(run: Path) -> dict:
     for f in FRACTIONS:
         row[f"step_{f:g}"] = trial_rotation([*overrides, f"physics.mujoco.timestep.{hand}={step * f!r}"], q_des)
     row["pybullet"] = trial_rotation([o for o in overrides if o != "physics=mujoco"] + ["physics=pybullet"], q_des)
-    first, last = abs(row[f"step_{FRACTIONS[0]:g}"]), abs(row[f"step_{FRACTIONS[-1]:g}"])
-    row["change_at_quarter"] = (last - first) / first if first > 0 else float("nan")
-    row["resolved"] = bool(abs(row["change_at_quarter"]) <= RESOLVED)
+    row["change_at_quarter"], row["resolved"] = change_at_quarter(row, "step")
+    if records.read_result(run).get("learner") == "ppo":
+        from cpg_lab.baselines.ppo import closed_loop_rotation
+        for f in FRACTIONS:
+            row[f"closed_loop_{f:g}"] = closed_loop_rotation(run, [f"physics.mujoco.timestep.{hand}={step * f!r}"])
+        row["closed_loop_pybullet"] = closed_loop_rotation(run, ["physics=pybullet"])
+        row["closed_loop_change_at_quarter"], row["closed_loop_resolved"] = change_at_quarter(row, "closed_loop")
     return row
+
+
+def change_at_quarter(row: dict, prefix: str) -> tuple[float, bool]:
+    """The change of |rotation| from the run's step to a quarter of it, as a share; within RESOLVED?"""
+    first, last = abs(row[f"{prefix}_{FRACTIONS[0]:g}"]), abs(row[f"{prefix}_{FRACTIONS[-1]:g}"])
+    change = (last - first) / first if first > 0 else float("nan")
+    return change, bool(abs(change) <= RESOLVED)
 
 
 def to_markdown(rows: pd.DataFrame) -> str:
@@ -83,7 +96,16 @@ def to_markdown(rows: pd.DataFrame) -> str:
     body = [["/".join(Path(r["run"]).parts[-2:]), f"{r['index_hz']:.1f}",
              *(f"{r[f'step_{f:g}']:+.2f}" for f in FRACTIONS), f"{r['change_at_quarter']:+.1%}",
              f"{r['pybullet']:+.2f}", "yes" if r["resolved"] else "no"] for r in rows.to_dict("records")]
-    return "\n".join(markdown_table(head, body)) + "\n"
+    lines = markdown_table(head, body)
+    if "closed_loop_resolved" in rows:
+        policies = rows[rows["closed_loop_resolved"].notna()]
+        head = ["run (the policy acting, closed loop)", *(f"rotation at step × {f:g} (rad)" for f in FRACTIONS),
+                "change at × 0.25", "PyBullet (rad)", "resolved"]
+        body = [["/".join(Path(r["run"]).parts[-2:]), *(f"{r[f'closed_loop_{f:g}']:+.2f}" for f in FRACTIONS),
+                 f"{r['closed_loop_change_at_quarter']:+.1%}", f"{r['closed_loop_pybullet']:+.2f}",
+                 "yes" if r["closed_loop_resolved"] else "no"] for r in policies.to_dict("records")]
+        lines += ["", *markdown_table(head, body)]
+    return "\n".join(lines) + "\n"
 
 
 def main(argv=None) -> int:

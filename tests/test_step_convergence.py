@@ -5,6 +5,7 @@ import importlib.util
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from conftest import ROOT
@@ -14,6 +15,8 @@ sc = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(sc)
 
 CMA_RUN = ROOT / "results/baselines/baselines_cma_es/hand=dlr,object=cube_large,seed=0"
+PPO_RUN = ROOT / "results/baselines/ppo/hand=dlr,object=sphere_small,seed=2"
+HAVE_SB3 = importlib.util.find_spec("stable_baselines3") is not None
 
 
 def test_a_run_is_composed_from_its_own_overrides_without_launcher_or_paths():
@@ -26,6 +29,19 @@ def test_at_the_runs_own_step_its_rollout_turns_the_object_as_recorded():
     assert row["step_1"] == pytest.approx(row["recorded"], rel=1e-4)
     assert row["hand"] == "dlr" and row["object"] == "cube_large" and row["index_hz"] > 0
     assert row["resolved"] == (abs(row["change_at_quarter"]) <= sc.RESOLVED)
+    assert "closed_loop_1" not in row   # a CPG's commands do not depend on what it observes
+
+
+@pytest.mark.skipif(not HAVE_SB3, reason='needs the [baselines] extra: pip install -e ".[baselines]"')
+def test_a_policy_run_closed_loop_at_its_own_step_is_its_recorded_episode():
+    row = sc.converge(PPO_RUN)
+    assert row["closed_loop_1"] == pytest.approx(row["recorded"], rel=1e-4)
+    assert row["step_1"] == pytest.approx(row["recorded"], rel=1e-4)
+    # at a finer step the engine is another one: the episode is not the same, bit for bit
+    assert row["closed_loop_0.25"] != row["closed_loop_1"] and np.isfinite(row["closed_loop_pybullet"])
+    change = (abs(row["closed_loop_0.25"]) - abs(row["closed_loop_1"])) / abs(row["closed_loop_1"])
+    assert row["closed_loop_change_at_quarter"] == pytest.approx(change)
+    assert row["closed_loop_resolved"] == (abs(change) <= sc.RESOLVED)
 
 
 @pytest.mark.parametrize("run, said", [

@@ -96,15 +96,13 @@ def normalised(obs: np.ndarray, norm) -> np.ndarray:
                    -norm["clip_obs"], norm["clip_obs"])
 
 
-def last_episode(run_dir: Path) -> tuple[pd.DataFrame, float]:
-    """The kept policy's noise-free episode (its mean actions, from the run's seed) as a rollout file's
-    columns (cpg_lab/rollout.py), with the episode's reward. The episode's q_des, run again as one trial
-    from the same start state, must give the same rotation bit for bit: the same engine steps (checked)."""
+def _policy_episode(run_dir: Path, extra=()):
+    """The kept policy's noise-free episode (its mean actions, from the run's seed) on the run's
+    overrides plus `extra`: the environment (open), the normalised outputs it sent and the last info."""
     sb3, _torch = _sb3()
     import gymnasium
 
     import cpg_lab.envs
-    from cpg_lab.rollout import rollout_columns
 
     run_dir = Path(run_dir)
     result = records.read_result(run_dir)
@@ -114,7 +112,7 @@ def last_episode(run_dir: Path) -> tuple[pd.DataFrame, float]:
         raise ConfigError(f"{run_dir}: no {POLICY} and {NORMALISER} (a PPO run made before they were kept)")
     model = sb3.PPO.load(run_dir / POLICY, device="cpu")
     norm = np.load(run_dir / NORMALISER)
-    env = gymnasium.make(cpg_lab.envs.HAND_ROTATE, overrides=list(result["overrides"]))
+    env = gymnasium.make(cpg_lab.envs.HAND_ROTATE, overrides=[*result["overrides"], *extra])
     try:
         obs, _ = env.reset(seed=int(result["seed"]))
         outs, done, info = [], False, {}
@@ -123,8 +121,29 @@ def last_episode(run_dir: Path) -> tuple[pd.DataFrame, float]:
             action = np.clip(action, -1.0, 1.0)
             outs.append((action.astype(np.float64) + 1.0) / 2.0)
             obs, _reward, done, _truncated, info = env.step(action)
+    except BaseException:
+        env.close()
+        raise
+    return env, np.array(outs), info
+
+
+def closed_loop_rotation(run_dir: Path, extra=()) -> float:
+    """The object's rotation (rad) over the kept policy's noise-free episode, the policy acting on what
+    it observes, on the run's overrides plus `extra` (e.g. a finer physics step)."""
+    env, _outs, info = _policy_episode(run_dir, extra)
+    env.close()
+    return float(info["object_angle"])
+
+
+def last_episode(run_dir: Path) -> tuple[pd.DataFrame, float]:
+    """The kept policy's noise-free episode as a rollout file's columns (cpg_lab/rollout.py), with the
+    episode's reward. The episode's q_des, run again as one trial from the same start state, must give
+    the same rotation bit for bit: the same engine steps (checked)."""
+    from cpg_lab.rollout import rollout_columns
+
+    env, out, info = _policy_episode(run_dir)
+    try:
         sim, steps = env.unwrapped.sim, env.unwrapped.steps
-        out = np.array(outs)
         record = sim.run_trial(sim.hand.out_to_q_des(out), sensing="full")
         if record.rotation != info["object_angle"]:
             raise RuntimeError(f"{run_dir}: the episode's q_des run as a trial turned {record.rotation!r} rad, "
