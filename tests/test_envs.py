@@ -128,7 +128,14 @@ def test_hand_rotate_clips_an_action_outside_the_space_and_refuses_a_nan():
     env.close()
 
 
-def test_a_bad_override_is_one_line():
+@pytest.mark.parametrize("env_id", [cpg_lab.envs.CPG_ROTATE, cpg_lab.envs.HAND_ROTATE])
+@pytest.mark.parametrize("kwargs, said", [
+    (dict(overrides=["hand.sise=2"]), ["hand.sise", "scale"]),
+    (dict(overrides=["physics=bullet"]), ["physics/bullet", "valid: mujoco, pybullet"]),
+    (dict(overrides=["hand=dlr"], frame_skip=2), ["no keyword frame_skip", "valid: overrides, render_mode"]),
+    (dict(overrides="hand=dlr"), ["a list of Hydra overrides"]),
+])
+def test_a_bad_override_keyword_or_engine_is_one_line_naming_what_is_valid(env_id, kwargs, said):
     with pytest.raises(ConfigError) as err:
-        gymnasium.make(cpg_lab.envs.CPG_ROTATE, overrides=["hand.sise=2"])
-    assert "hand.sise" in str(err.value) and "\n" not in str(err.value)
+        gymnasium.make(env_id, **kwargs)
+    assert all(s in str(err.value) for s in said) and "\n" not in str(err.value), str(err.value)

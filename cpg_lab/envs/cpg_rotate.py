@@ -24,13 +24,36 @@ from cpg_lab.sim.engines import make_simulation
 
 def composed(overrides: Sequence[str]):
     """The run's config for these overrides, checked as run.py checks it (ConfigError: one line)."""
+    if isinstance(overrides, (str, bytes)) or not all(isinstance(o, str) for o in overrides):
+        raise ConfigError(f"overrides={overrides!r}: a list of Hydra overrides, e.g. ['hand=dlr', 'physics=mujoco']")
     overrides = list(overrides)
     check_command_keys(overrides)
     try:
         cfg = compose_config(overrides)
     except Exception as err:  # noqa: BLE001 - Hydra's own message, on one line
-        raise ConfigError(str(err).splitlines()[0]) from None
+        raise ConfigError(one_line(str(err))) from None
     return prepare_config(cfg)
+
+
+def one_line(message: str) -> str:
+    """Hydra's message on one line: its first, and the options it lists for a group (an unknown
+    `physics=bullet` names mujoco and pybullet), which its later lines hold."""
+    lines = message.splitlines()
+    options, listing = [], False
+    for line in lines[1:]:
+        if line.startswith("Available options"):
+            listing = True
+        elif listing and line.startswith("\t"):
+            options.append(line.strip())
+        else:
+            listing = False
+    return f"{lines[0]}; valid: {', '.join(options)}" if options else lines[0]
+
+
+def refuse_keywords(env_id: str, unknown: dict, valid: Sequence[str]) -> None:
+    """An unknown keyword to `gymnasium.make`, named with the valid ones (ConfigError: one line)."""
+    if unknown:
+        raise ConfigError(f"{env_id}: no keyword {', '.join(sorted(unknown))}; valid: {', '.join(valid)}")
 
 
 class CPGRotateEnv(gym.Env):
@@ -40,7 +63,8 @@ class CPGRotateEnv(gym.Env):
 
     metadata = {"render_modes": []}
 
-    def __init__(self, overrides: Sequence[str] = (), render_mode: str | None = None):
+    def __init__(self, overrides: Sequence[str] = (), render_mode: str | None = None, **unknown):
+        refuse_keywords("cpg_lab/CPGRotate-v0", unknown, ("overrides", "render_mode"))
         if render_mode is not None:
             raise ConfigError(f"render_mode={render_mode!r}: CPGRotate-v0 draws nothing (use None)")
         self.cfg = composed(overrides)

@@ -13,7 +13,7 @@ import numpy as np
 from gymnasium import spaces
 
 from cpg_lab.config.errors import ConfigError
-from cpg_lab.envs.cpg_rotate import composed
+from cpg_lab.envs.cpg_rotate import composed, refuse_keywords
 from cpg_lab.records import DOF_SLOTS, FINGERS
 from cpg_lab.sim.engines import make_simulation
 from cpg_lab.sim.picture import Camera
@@ -32,7 +32,8 @@ class HandRotateEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
 
     def __init__(self, overrides: Sequence[str] = (), render_mode: str | None = None,
-                 width: int = 320, height: int = 240):
+                 width: int = 320, height: int = 240, **unknown):
+        refuse_keywords("cpg_lab/HandRotate-v0", unknown, ("overrides", "render_mode", "width", "height"))
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ConfigError(f"render_mode={render_mode!r}: use None or rgb_array")
         self.cfg = composed(overrides)
