@@ -114,4 +114,34 @@ def _markdown_rows(h: pd.DataFrame) -> list[str]:
 
 
 def write_tables(table: pd.DataFrame, out_dir) -> list[Path]:
-    return write_csv_and_markdown(table, out_dir, "final_reward", to_markdown(table))
+    scale = reward_scale(table)
+    return [*write_csv_and_markdown(table, out_dir, "final_reward", to_markdown(table)),
+            *(write_csv_and_markdown(scale, out_dir, "reward_scale", scale_markdown(scale)) if len(scale) else [])]
+
+
+SCALE_COLUMNS = ["hand", *SPLIT_KEYS, "cells", "median_ratio", "objects", "best_min", "best_median", "best_max"]
+
+
+def reward_scale(table: pd.DataFrame) -> pd.DataFrame:
+    """Our final rewards over the paper's, per hand × levels: ``median_ratio`` over every hand × object ×
+    CPG cell the paper's Tables 3–4 give; ``best_*`` over objects, our best CPG's mean over the paper's
+    best CPG's value (whichever CPG each is). A constant ratio is a unit, not physics."""
+    t = table[table["paper"].notna() & table["mean"].notna()]
+    rows = []
+    for key, g in t.groupby(["hand", *SPLIT_KEYS], sort=False, dropna=False):
+        best = g[g["best"]].groupby("object")["mean"].max() / g[g["paper_best"]].groupby("object")["paper"].max()
+        best = best.dropna()
+        rows.append([*key, len(g), float((g["mean"] / g["paper"]).median()), len(best),
+                     *((float(best.min()), float(best.median()), float(best.max())) if len(best) else (np.nan,) * 3)])
+    return pd.DataFrame(rows, columns=SCALE_COLUMNS)
+
+
+def scale_markdown(scale: pd.DataFrame) -> str:
+    keys = [k for k in SPLIT_KEYS if scale.groupby("hand")[k].nunique(dropna=False).max() > 1]   # within a hand
+    head = ["hand", *(["levels"] if keys else []), "cells", "ours / paper, median",
+            "objects", "best CPG's, ours / paper's: median (lowest–highest)"]
+    body = [[hand_label(r["hand"]), *([split_label(r, keys)] if keys else []), str(r["cells"]),
+             f"{r['median_ratio']:.2f}", str(r["objects"]),
+             f"{r['best_median']:.2f} ({r['best_min']:.2f}–{r['best_max']:.2f})"] for r in scale.to_dict("records")]
+    return ("Our final rewards over the paper's Tables 3–4, per hand: the median over the cells, and our best "
+            "CPG's over the paper's best per object.\n\n" + "\n".join(markdown_table(head, body)) + "\n")

@@ -204,7 +204,7 @@ def test_final_reward_table_best_and_paper(grid_runs, tmp_path):
     rows = [ln for ln in md.splitlines() if ln.startswith("| ") and "object" not in ln]
     assert len(rows) == 9 and all(ln.count("**") == 2 for ln in rows)   # one bold best per object
     assert "paper 5.68*" in md and "Table 3" in md
-    csv, mdf = tables.write_tables(t, tmp_path)
+    csv, mdf, *_scale = tables.write_tables(t, tmp_path)
     back = pd.read_csv(csv)
     assert list(back.columns) == tables.COLUMNS and len(back) == 36
 
@@ -219,6 +219,28 @@ def test_final_reward_table_best_and_paper(grid_runs, tmp_path):
     assert [x.get_text() for x in ax.get_xticklabels()] == ["CPG-S", "CPG-M", "CPG-C", "CPG-H"]
     assert ax.get_yticklabels()[0].get_text() == "small sphere"
     assert sum("paper 5.68" in x.get_text() for x in ax.texts) == 1
+
+
+def test_reward_scale_is_ours_over_the_papers_per_hand_and_level(grid_runs, tmp_path):
+    t = tables.final_reward_table(grid_runs)
+    t = t.assign(mean=3.0 * t["paper"])
+    rad = t.assign(reward_unit="rad", mean=3.0 * 2 * np.pi * t["paper"])
+    # on one object of the rad level our CPG-S ends far above the rest: our best is another CPG than the paper's
+    odd = (rad["object"] == "cube_large") & (rad["cpg"] == "S")
+    rad.loc[odd, "mean"] = 100.0
+    both = pd.concat([t, rad], ignore_index=True)
+    both["best"] = both["mean"] == both.groupby(["object", "reward_unit"])["mean"].transform("max")
+    scale = tables.reward_scale(both).set_index("reward_unit")
+    assert list(scale["cells"]) == [36, 36] and list(scale["objects"]) == [9, 9]
+    assert scale.loc["turn", "median_ratio"] == pytest.approx(3.0)
+    assert scale.loc["turn", ["best_min", "best_median", "best_max"]].tolist() == pytest.approx([3.0] * 3)
+    paper_best = t[(t["object"] == "cube_large") & t["paper_best"]]["paper"].iloc[0]
+    assert scale.loc["rad", "best_max"] == pytest.approx(100.0 / paper_best)
+    assert scale.loc["rad", "best_median"] == pytest.approx(6 * np.pi)
+    md = tables.scale_markdown(tables.reward_scale(both))
+    assert "| iCub | reward in turn | 36 | 3.00 | 9 | 3.00 (3.00–3.00) |" in md
+    names = [p.name for p in tables.write_tables(both, tmp_path)]
+    assert names == ["final_reward.csv", "final_reward.md", "reward_scale.csv", "reward_scale.md"]
 
 
 def test_paper_values_copied_into_project():
@@ -514,7 +536,8 @@ def test_cli_several_paths_into_out(small, tmp_path):
                        cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
     assert {f.name for f in out.iterdir()} == {
-        "final_reward.csv", "final_reward.md", "final_reward_dlr.png", "final_reward_icub.png",
+        "final_reward.csv", "final_reward.md", "reward_scale.csv", "reward_scale.md",
+        "final_reward_dlr.png", "final_reward_icub.png",
         "reward_curves_dlr.png", "reward_curves_icub.png", "out_vector.csv", "out_vector.png",
         "learning_speed.csv", "learning_speed.md", "gate_mixtures.csv", "fallen_runs.csv", "claims.csv", "claims.md",
         "finger_use.csv", "joint_rhythm.csv", "paper_figures.md", "claims_over_seeds.csv", "claims_over_seeds.md",
