@@ -1,0 +1,5 @@
+- object=cube_medium
+- cpg=M
+- seed=4
+- +experiment=paper_dlr_mujoco
+- paths.output_dir=outputs

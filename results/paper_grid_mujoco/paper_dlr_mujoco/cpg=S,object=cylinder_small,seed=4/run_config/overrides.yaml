@@ -1,0 +1,5 @@
+- object=cylinder_small
+- cpg=S
+- seed=4
+- +experiment=paper_dlr_mujoco
+- paths.output_dir=outputs

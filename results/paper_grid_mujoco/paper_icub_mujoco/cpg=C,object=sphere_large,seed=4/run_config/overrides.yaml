@@ -1,0 +1,5 @@
+- object=sphere_large
+- cpg=C
+- seed=4
+- +experiment=paper_icub_mujoco
+- paths.output_dir=outputs

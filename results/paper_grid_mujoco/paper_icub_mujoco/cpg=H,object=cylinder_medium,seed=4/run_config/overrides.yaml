@@ -1,0 +1,5 @@
+- object=cylinder_medium
+- cpg=H
+- seed=4
+- +experiment=paper_icub_mujoco
+- paths.output_dir=outputs
