@@ -119,7 +119,7 @@ def test_autocorrelation_period_of_a_known_sine():
     assert autocorrelation_period(0.5 + 0.4 * np.sin(2 * np.pi * np.arange(300) / 23.6)) == pytest.approx(23.6, abs=0.1)
 
 
-@pytest.mark.parametrize("grid", ["paper_grid_rad", "paper_grid_rad_mujoco"])
+@pytest.mark.parametrize("grid", ["paper_grid_rad", "paper_grid_rad_mujoco", "paper_grid_mujoco"])
 def test_table5_swings_of_the_committed_grids_are_the_signals_period(grid):
     """Every seed of the committed grids' Table 5 cell (DLR/HIT II, spheres, CPG-H, the last rollout):
     the swing one_swing reads is the signal's period by the autocorrelation within 3 samples."""

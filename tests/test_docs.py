@@ -87,19 +87,29 @@ def test_first_table_after_stops_at_the_table_end():
     assert first_table_after(text, "Table:") == ["| a |", "|---|", "| 1 |"]
 
 
+TURN_FIGURES = ROOT / "results" / "paper_grid_turn_figures"
+
+
 @pytest.mark.parametrize("doc_marker, generated, generated_marker", [
-    ("iCub (paper's Table 3):", "final_reward.md", "### iCub — mujoco"),
-    ("DLR/HIT II (paper's Table 4):", "final_reward.md", "### DLR/HIT II — mujoco"),
-    ("iCub on PyBullet (paper's Table 3):", "final_reward.md", "### iCub — pybullet"),
-    ("DLR/HIT II on PyBullet (paper's Table 4):", "final_reward.md", "### DLR/HIT II — pybullet"),
-    ("| # | check | pybullet | mujoco |", "claims_over_seeds.md", "### The checks at each level of engine"),
-    ("| sphere | source (seeds) |", "table5.md", "Over seeds:"),
+    ("iCub (paper's Table 3):", FIGURES / "final_reward.md", "### iCub — mujoco"),
+    ("DLR/HIT II (paper's Table 4):", FIGURES / "final_reward.md", "### DLR/HIT II — mujoco"),
+    ("iCub on PyBullet (paper's Table 3):", FIGURES / "final_reward.md", "### iCub — pybullet"),
+    ("DLR/HIT II on PyBullet (paper's Table 4):", FIGURES / "final_reward.md", "### DLR/HIT II — pybullet"),
+    ("| # | check | pybullet | mujoco |", FIGURES / "claims_over_seeds.md", "### The checks at each level of engine"),
+    ("| sphere | source (seeds) |", FIGURES / "table5.md", "Over seeds:"),
+    ("## At a glance", TURN_FIGURES / "claims_over_seeds.md", "### The checks at each level of engine, reward_unit"),
+    ("**What the learning rate alone changed, on MuJoCo**", TURN_FIGURES / "reward_scale.md", "Our final rewards"),
 ])
 def test_reproduction_md_quotes_the_committed_tables(doc_marker, generated, generated_marker):
     doc = REPRODUCTION.read_text(encoding="utf-8")
-    committed = (FIGURES / generated).read_text(encoding="utf-8")
+    committed = generated.read_text(encoding="utf-8")
     assert first_table_after(doc, doc_marker) == first_table_after(committed, generated_marker), (
-        f"docs/reproduction.md's table after {doc_marker!r} is not {generated}'s: copy it again")
+        f"docs/reproduction.md's table after {doc_marker!r} is not {generated.name}'s: copy it again")
+
+
+def test_reproduction_md_leads_with_the_claims_table():
+    doc = REPRODUCTION.read_text(encoding="utf-8")
+    assert first_table_after(doc, "# Reproduction") == first_table_after(doc, "## At a glance")
 
 
 def test_reproduction_md_table5_prose_reads_the_committed_swings():
