@@ -70,15 +70,16 @@ def converge(run: Path) -> dict:
     _centre, amplitude, hz = rhythm(frame[records.dof_column("q_des", "FE_I")].to_numpy(), t)
     row = {"run": str(run), "hand": hand, "object": cfg.object.name, "index_hz": hz,
            "index_amplitude_rad": amplitude, "recorded": float(frame[records.OBJECT_ANGLE].iloc[-1])}
-    for f in FRACTIONS:
-        row[f"step_{f:g}"] = trial_rotation([*overrides, f"physics.mujoco.timestep.{hand}={step * f!r}"], q_des)
-    row["pybullet"] = trial_rotation([o for o in overrides if o != "physics=mujoco"] + ["physics=pybullet"], q_des)
+    # each variant's overrides, keyed by its column's suffix: MuJoCo at each step fraction, then PyBullet
+    variants = {f"{f:g}": [*overrides, f"physics.mujoco.timestep.{hand}={step * f!r}"] for f in FRACTIONS}
+    variants["pybullet"] = [o for o in overrides if o != "physics=mujoco"] + ["physics=pybullet"]
+    for name, variant in variants.items():
+        row["pybullet" if name == "pybullet" else f"step_{name}"] = trial_rotation(variant, q_des)
     row["change_at_quarter"], row["resolved"] = change_at_quarter(row, "step")
     if records.read_result(run).get("learner") == "ppo":
         from cpg_lab.baselines.ppo import closed_loop_rotation
-        for f in FRACTIONS:
-            row[f"closed_loop_{f:g}"] = closed_loop_rotation(run, [f"physics.mujoco.timestep.{hand}={step * f!r}"])
-        row["closed_loop_pybullet"] = closed_loop_rotation(run, ["physics=pybullet"])
+        for name, variant in variants.items():
+            row[f"closed_loop_{name}"] = closed_loop_rotation(run, variant)
         row["closed_loop_change_at_quarter"], row["closed_loop_resolved"] = change_at_quarter(row, "closed_loop")
     return row
 

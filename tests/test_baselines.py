@@ -60,10 +60,10 @@ def test_ppo_learns_a_few_trials_the_same_way_twice_and_keeps_a_finished_run(tmp
     assert {records.dof_column("out", s) for s in records.DOF_SLOTS} <= set(frame.columns)
     assert frame[[records.dof_column("out", s) for s in records.DOF_SLOTS]].to_numpy().min() >= 0.0
     assert reward >= 0 and records.CONTACT in frame
-    # closed loop at the run's own step it is the same episode; an extra override reaches the engine
+    # closed loop on the run's own overrides it is the same episode; overrides given instead reach the engine
     angle = float(frame[records.OBJECT_ANGLE].iloc[-1])
     assert ppo.closed_loop_rotation(tmp_path / "a") == pytest.approx(angle, rel=1e-6, abs=1e-6)
-    assert np.isfinite(ppo.closed_loop_rotation(tmp_path / "a", ["physics=pybullet"]))
+    assert np.isfinite(ppo.closed_loop_rotation(tmp_path / "a", ["hand=dlr", "physics=pybullet"]))
     with pytest.raises(ConfigError, match="not a finished PPO run"):
         ppo.last_episode(tmp_path)
     with pytest.raises(ConfigError, match="a finished run"):

@@ -96,9 +96,9 @@ def normalised(obs: np.ndarray, norm) -> np.ndarray:
                    -norm["clip_obs"], norm["clip_obs"])
 
 
-def _policy_episode(run_dir: Path, extra=()):
-    """The kept policy's noise-free episode (its mean actions, from the run's seed) on the run's
-    overrides plus `extra`: the environment (open), the normalised outputs it sent and the last info."""
+def _policy_episode(run_dir: Path, overrides=None):
+    """The kept policy's noise-free episode (its mean actions, from the run's seed) on `overrides` (the
+    run's own by default): the environment (open), the normalised outputs it sent and the last info."""
     sb3, _torch = _sb3()
     import gymnasium
 
@@ -112,7 +112,8 @@ def _policy_episode(run_dir: Path, extra=()):
         raise ConfigError(f"{run_dir}: no {POLICY} and {NORMALISER} (a PPO run made before they were kept)")
     model = sb3.PPO.load(run_dir / POLICY, device="cpu")
     norm = np.load(run_dir / NORMALISER)
-    env = gymnasium.make(cpg_lab.envs.HAND_ROTATE, overrides=[*result["overrides"], *extra])
+    env = gymnasium.make(cpg_lab.envs.HAND_ROTATE,
+                         overrides=list(result["overrides"] if overrides is None else overrides))
     try:
         obs, _ = env.reset(seed=int(result["seed"]))
         outs, done, info = [], False, {}
@@ -127,10 +128,10 @@ def _policy_episode(run_dir: Path, extra=()):
     return env, np.array(outs), info
 
 
-def closed_loop_rotation(run_dir: Path, extra=()) -> float:
+def closed_loop_rotation(run_dir: Path, overrides=None) -> float:
     """The object's rotation (rad) over the kept policy's noise-free episode, the policy acting on what
-    it observes, on the run's overrides plus `extra` (e.g. a finer physics step)."""
-    env, _outs, info = _policy_episode(run_dir, extra)
+    it observes, on `overrides` (the run's own by default; e.g. with a finer physics step)."""
+    env, _outs, info = _policy_episode(run_dir, overrides)
     env.close()
     return float(info["object_angle"])
 
