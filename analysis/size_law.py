@@ -27,6 +27,7 @@ import pandas as pd
 from cpg_lab.model.objects import object_radius
 from cpg_lab.records import CONTACT, OBJECT_ANGLE, coast_share, dof_column, force_column, tip_column
 
+from .keys import SPLIT_KEYS, split_groups, split_label, varying_split_keys
 from .markdown import table as markdown_table
 from .measures import mean_upcrossings
 from .statistics import t_quantile
@@ -115,7 +116,8 @@ def law_data(runs) -> pd.DataFrame:
         radius = float(object_radius(cfg.object))
         mu = float(cfg.object.friction) * float(cfg.hand.friction)
         terms = law_terms(ro, radius, mu, float(cfg.object.hinge_friction))
-        rows.append({**{k: info[k] for k in ("run", "engine", "hand", "object", "shape", "size", "cpg", "seed")},
+        keys = ("run", "hand", "object", "shape", "size", "cpg", "seed", *SPLIT_KEYS)
+        rows.append({**{k: info[k] for k in keys if k in info},
                      "radius_m": radius, "final_reward": info["final_reward"], **terms})
     return pd.DataFrame(rows)
 
@@ -126,14 +128,19 @@ EXPONENT_VALUES = ("final_reward", "rotation", "strokes", "rotation_per_stroke",
 
 def exponent_table(law: pd.DataFrame, values=EXPONENT_VALUES) -> pd.DataFrame:
     """b of each value ∝ r^b per engine × hand (size_exponent, a level per shape × CPG), with the
-    median of the value at each size beside it."""
+    median of the value at each size beside it. Runs that differ in another split key (e.g. the reward's
+    unit: a grid in turns beside one in rad) are never pooled; ``engine`` then names the levels
+    ('mujoco, reward in turn')."""
     rows = []
-    for (engine, hand), d in law.groupby(["engine", "hand"], sort=False):
-        for v in values:
-            e = size_exponent(d, v)
-            med = d.groupby("size")[v].median()
-            rows.append({"engine": engine, "hand": hand, "value": v, **e,
-                         **{f"median.{s}": med.get(s, np.nan) for s in ("small", "medium", "large")}})
+    keys = ["engine", *(k for k in varying_split_keys(law) if k != "engine")]
+    for levels, by_hand in split_groups(law, keys):
+        engine = split_label(levels, keys)
+        for hand, d in by_hand.groupby("hand", sort=False):
+            for v in values:
+                e = size_exponent(d, v)
+                med = d.groupby("size")[v].median()
+                rows.append({"engine": engine, "hand": hand, "value": v, **e,
+                             **{f"median.{s}": med.get(s, np.nan) for s in ("small", "medium", "large")}})
     return pd.DataFrame(rows)
 
 
