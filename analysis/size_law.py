@@ -132,7 +132,8 @@ def exponent_table(law: pd.DataFrame, values=EXPONENT_VALUES) -> pd.DataFrame:
     unit: a grid in turns beside one in rad) are never pooled; ``engine`` then names the levels
     ('mujoco, reward in turn')."""
     rows = []
-    keys = ["engine", *(k for k in varying_split_keys(law) if k != "engine")]
+    varying = {k for _, d in law.groupby("hand") for k in varying_split_keys(d)}   # not a hand's own (its thumb)
+    keys = ["engine", *(k for k in SPLIT_KEYS if k in varying and k != "engine")]
     for levels, by_hand in split_groups(law, keys):
         engine = split_label(levels, keys)
         for hand, d in by_hand.groupby("hand", sort=False):

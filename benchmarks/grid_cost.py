@@ -13,7 +13,9 @@ far (the cells differ by up to 4x: a large object's contacts cost more than a sm
 
 With ``--seeds K --markdown ENGINE`` it prints instead the row docs/reproduction.md's status table
 holds for the sweep (runs finished of all, seeds complete, core-hours, one run's median and range, wall
-time), which tests/test_docs.py checks against the committed runs.
+time), which tests/test_docs.py checks against the committed runs. A sweep begun on one hand only
+counts its cells from the experiments' own sweeps (``--experiments paper_dlr paper_icub``): the cells
+each experiment's file gives its sweeper (objects × CPGs, on the hand it chooses), not those seen.
 """
 
 from __future__ import annotations
@@ -64,11 +66,32 @@ def _seed_span(seeds: list[int]) -> str:
     return f"{seeds[0]}" if len(seeds) == 1 else f"{seeds[0]}–{seeds[-1]}"
 
 
-def seeds_complete(costs: pd.DataFrame, seeds: int) -> str:
-    """Which of seeds 0..seeds-1 every hand has on every (object, CPG) cell seen for it, and, for the
-    seeds after those, how far each hand is: '0–1 (seed 2: DLR complete, iCub 8)', '0–4 (complete)'."""
-    hands = sorted(costs["hand"].unique())
-    cells = {h: len(costs[costs["hand"] == h].groupby(["object", "cpg"])) for h in hands}
+def planned_cells(experiments) -> dict[str, int]:
+    """{hand: (object, CPG) cells} of the sweeps of conf/experiment/<name>.yaml, as Hydra composes
+    them (`+experiment=<name>`); a name with no file is a one-line error."""
+    from hydra import compose, initialize_config_dir
+    from cpg_lab.config.schema import register_configs
+
+    cells: dict[str, int] = {}
+    register_configs()
+    for name in experiments:
+        if not (ROOT / "conf" / "experiment" / f"{name}.yaml").is_file():
+            raise ValueError(f"grid_cost: --experiments {name}: no conf/experiment/{name}.yaml")
+        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+            cfg = compose("config", overrides=[f"+experiment={name}"], return_hydra_config=True)
+        params = cfg.hydra.sweeper.params
+        n = len(str(params.object).split(",")) * len(str(params.cpg).split(","))
+        cells[cfg.hand.name] = cells.get(cfg.hand.name, 0) + n
+    return cells
+
+
+def seeds_complete(costs: pd.DataFrame, seeds: int, planned: dict[str, int] | None = None) -> str:
+    """Which of seeds 0..seeds-1 every hand has on every (object, CPG) cell seen for it (or planned for
+    it: planned_cells), and, for the seeds after those, how far each hand is: '0–1 (seed 2: DLR
+    complete, iCub 8)', '0–4 (complete)'."""
+    seen = {h: len(costs[costs["hand"] == h].groupby(["object", "cpg"])) for h in costs["hand"].unique()}
+    cells = planned or seen
+    hands = sorted(cells)
     done = {(h, s): int(((costs["hand"] == h) & (costs["seed"].astype(int) == s)).sum())
             for h in hands for s in range(seeds)}
     common = next((s for s in range(seeds) if any(done[h, s] < cells[h] for h in hands)), seeds)
@@ -82,15 +105,16 @@ def seeds_complete(costs: pd.DataFrame, seeds: int) -> str:
     return head + (f" ({'; '.join(partial)})" if partial else "")
 
 
-def status_row(costs: pd.DataFrame, seeds: int, engine: str, cores: int = 2) -> str:
-    """docs/reproduction.md's status row of one engine's sweep."""
+def status_row(costs: pd.DataFrame, seeds: int, engine: str, cores: int = 2,
+               planned: dict[str, int] | None = None) -> str:
+    """docs/reproduction.md's status row of one engine's sweep (of the planned cells, where given)."""
     by_hand = sorted(costs.groupby("hand"), key=lambda kv: SHORT_HAND.get(kv[0], kv[0]))
-    total = sum(len(g.groupby(["object", "cpg"])) for _, g in by_hand) * seeds
+    total = (sum(planned.values()) if planned else sum(len(g.groupby(["object", "cpg"])) for _, g in by_hand)) * seeds
     w = costs["wall_s"].to_numpy(dtype=float)
     hours = ", ".join(f"{SHORT_HAND.get(h, h)} {g['wall_s'].sum() / 3600:.2f}" for h, g in by_hand)
     runs = ", ".join(f"{SHORT_HAND.get(h, h)} {np.median(g['wall_s']):.0f} s "
                      f"({g['wall_s'].min():.0f}–{g['wall_s'].max():.0f})" for h, g in by_hand)
-    return (f"| {engine} | {len(w)} of {total} | {seeds_complete(costs, seeds)} | {w.sum() / 3600:.2f} "
+    return (f"| {engine} | {len(w)} of {total} | {seeds_complete(costs, seeds, planned)} | {w.sum() / 3600:.2f} "
             f"({hours}) | {runs} | {w.sum() / 3600 / cores:.2f} h |")
 
 
@@ -101,6 +125,8 @@ def main() -> int:
     p.add_argument("--seeds", type=int, default=None, help="also print what is left for seeds 0..K-1 on every cell")
     p.add_argument("--markdown", metavar="ENGINE", default=None,
                    help="print only docs/reproduction.md's status row, labelled ENGINE (needs --seeds)")
+    p.add_argument("--experiments", nargs="+", metavar="NAME", default=None,
+                   help="count the cells of these experiments' sweeps, not only those with a run")
     a = p.parse_args()
     if a.seeds is not None and a.seeds < 1:
         print(f"grid_cost: --seeds {a.seeds}: give a number of seeds of at least 1", file=sys.stderr)
@@ -114,7 +140,12 @@ def main() -> int:
         return 2
     c = c.dropna(subset=["wall_s"])
     if a.markdown is not None:
-        print(status_row(c, a.seeds, a.markdown, a.cores))
+        try:
+            planned = planned_cells(a.experiments) if a.experiments else None
+        except ValueError as e:
+            print(e, file=sys.stderr)
+            return 2
+        print(status_row(c, a.seeds, a.markdown, a.cores, planned))
         return 0
     e = max(22, c["experiment"].str.len().max() + 2)   # the experiment column fits its longest name
     print(f"{'experiment':<{e}}{'hand':<6}{'seeds':<8}{'runs':>5}{'core-h':>8}{'min s':>7}{'median s':>9}"

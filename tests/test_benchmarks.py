@@ -71,3 +71,27 @@ def test_seeds_complete_names_the_seeds_every_hand_has_and_how_far_the_next_one_
     partial = both + runs("dlr", 1, "ab") + runs("icub", 1, "a")
     assert seeds_complete(pd.DataFrame(partial), seeds=3) == "0 (seed 1: DLR complete, iCub 1)"
     assert seeds_complete(pd.DataFrame(runs("dlr", 1, "ab")), seeds=2) == "none (seed 1: DLR complete)"
+
+
+def test_a_sweep_begun_on_one_hand_counts_the_cells_its_experiments_plan():
+    """The PyBullet grid with only the DLR/HIT II's seed 0 made is 36 of 360 runs and no seed complete,
+    not 36 of 180 with seed 0 complete: the iCub's 36 cells come from its experiment's sweep."""
+    import pandas as pd
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from grid_cost import planned_cells, seeds_complete, status_row
+
+    planned = planned_cells(["paper_dlr", "paper_icub"])
+    assert planned == {"dlr": 36, "icub": 36}
+    made = pd.DataFrame([{"hand": "dlr", "object": f"o{k}", "cpg": c, "seed": 0, "wall_s": 10.0}
+                         for k in range(9) for c in "SMCH"])
+    assert seeds_complete(made, 5, planned) == "none (seed 0: DLR complete, iCub 0)"
+    assert seeds_complete(made, 5) == "0"                               # the cells seen: the DLR's alone
+    assert status_row(made, 5, "PyBullet", planned=planned).startswith("| PyBullet | 36 of 360 | none ")
+
+
+def test_grid_cost_refuses_an_experiment_without_a_file_in_one_line(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "grid_cost.py"), str(ROOT / "results" / "friction"),
+                        "--seeds", "5", "--markdown", "PyBullet", "--experiments", "paper_nohand"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and p.stdout == ""
+    assert p.stderr.strip() == "grid_cost: --experiments paper_nohand: no conf/experiment/paper_nohand.yaml"

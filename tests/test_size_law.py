@@ -76,13 +76,15 @@ def test_the_exponent_of_a_power_law_is_found_with_one_level_per_shape_and_cpg()
 def test_grids_in_two_reward_units_on_one_engine_are_never_pooled():
     """A grid in turns beside the same grid in rad: one exponent each, as each follows its own power law;
     pooled, the two levels would read as neither."""
-    rows = [{"engine": "mujoco", "reward_unit": unit, "hand": "icub", "shape": s, "cpg": "C", "radius_m": r,
-             "size": z, "seed": 0, "final_reward": r ** b}
+    rows = [{"engine": "mujoco", "reward_unit": unit, "hand": hand, "opposition": thumb, "shape": s, "cpg": "C",
+             "radius_m": r, "size": z, "seed": 0, "final_reward": r ** b}
+            for hand, thumb in (("icub", "active"), ("dlr", "fixed"))
             for unit, b in (("rad", -1.0), ("turn", 0.5)) for s in ("sphere", "cube")
             for z, r in (("small", 0.028), ("medium", 0.032), ("large", 0.036))]
-    table = sl.exponent_table(pd.DataFrame(rows), values=("final_reward",)).set_index("engine")
-    assert table.loc["mujoco, reward in rad", "b"] == pytest.approx(-1.0)
-    assert table.loc["mujoco, reward in turn", "b"] == pytest.approx(0.5)
+    table = sl.exponent_table(pd.DataFrame(rows), values=("final_reward",)).set_index(["engine", "hand"])
+    assert table.loc[("mujoco, reward in rad", "icub"), "b"] == pytest.approx(-1.0)
+    assert table.loc[("mujoco, reward in turn", "dlr"), "b"] == pytest.approx(0.5)
+    assert len(table) == 4                                 # a hand's own thumb does not split it again
     one_unit = sl.exponent_table(pd.DataFrame(rows[:6]), values=("final_reward",))
     assert list(one_unit["engine"]) == ["mujoco"]          # a key that does not vary is not named
 
