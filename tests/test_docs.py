@@ -58,16 +58,31 @@ def test_nothing_cites_a_document_outside_the_repository():
 FIGURES = ROOT / "results" / "paper_grid_figures"
 
 
-@pytest.mark.parametrize("engine, folder", [("MuJoCo", "paper_grid_rad_mujoco"), ("PyBullet", "paper_grid_rad")])
-def test_reproduction_md_status_row_is_what_grid_cost_reads_from_the_committed_runs(engine, folder):
-    p = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "grid_cost.py"),
-                        str(ROOT / "results" / folder), "--seeds", "5", "--markdown", engine],
+def doc_section(doc: str, heading: str) -> str:
+    """The text of `heading`'s section of a Markdown doc, up to the next heading of its level or above."""
+    start = doc.index(heading)
+    body = doc.index("\n", start)
+    level = len(heading) - len(heading.lstrip("#"))
+    end = re.search(r"^#{1,%d} " % level, doc[body:], flags=re.M)
+    return doc[start:body + end.start()] if end else doc[start:]
+
+
+TURN_SECTION, RAD_SECTION = "## The calibrated grid in turns", "## The calibrated grid in radians"
+PAPER_GRID = {"PyBullet": ("paper_dlr", "paper_icub"), "MuJoCo": ("paper_dlr_mujoco", "paper_icub_mujoco")}
+
+
+@pytest.mark.parametrize("engine, folder, heading", [
+    ("MuJoCo", "paper_grid_rad_mujoco", RAD_SECTION), ("PyBullet", "paper_grid_rad", RAD_SECTION),
+    ("MuJoCo", "paper_grid_mujoco", TURN_SECTION), ("PyBullet", "paper_grid", TURN_SECTION)])
+def test_reproduction_md_status_row_is_what_grid_cost_reads_from_the_committed_runs(engine, folder, heading):
+    args = [str(ROOT / "results" / folder), "--seeds", "5", "--markdown", engine, "--experiments", *PAPER_GRID[engine]]
+    p = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "grid_cost.py"), *args],
                        capture_output=True, text=True, check=True)
     row = p.stdout.strip()
-    doc = REPRODUCTION.read_text(encoding="utf-8")
+    doc = doc_section(REPRODUCTION.read_text(encoding="utf-8"), heading)
     assert row in doc.splitlines(), (
-        f"docs/reproduction.md's {engine} status row is not the committed runs' — "
-        f"`python benchmarks/grid_cost.py results/{folder} --seeds 5 --markdown {engine}` prints:\n{row}")
+        f"docs/reproduction.md's {engine} status row under {heading!r} is not the committed runs' — "
+        f"`python benchmarks/grid_cost.py {' '.join(args[1:])}` on results/{folder} prints:\n{row}")
     finished, total = map(int, re.match(r"\| \w+ \| (\d+) of (\d+) \|", row).groups())
     left = re.search(rf"{engine}'s other (\d+)\s+runs", doc)
     assert (left is None) == (finished == total), "the runs still to make are named while some are, and only then"
@@ -80,6 +95,12 @@ def first_table_after(text: str, marker: str) -> list[str]:
     start = next(i for i, line in enumerate(lines) if line.startswith("|"))
     end = next((i for i in range(start, len(lines)) if not lines[i].startswith("|")), len(lines))
     return lines[start:end]
+
+
+def test_doc_section_ends_at_the_next_heading_of_its_level():
+    text = "# Doc\n## A\na\n### A.1\nb\n## B\nc"
+    assert doc_section(text, "## A") == "## A\na\n### A.1\nb\n"
+    assert doc_section(text, "### A.1") == "### A.1\nb\n" and doc_section(text, "## B") == "## B\nc"
 
 
 def test_first_table_after_stops_at_the_table_end():
@@ -99,6 +120,9 @@ TURN_FIGURES = ROOT / "results" / "paper_grid_turn_figures"
     ("| sphere | source (seeds) |", FIGURES / "table5.md", "Over seeds:"),
     ("## At a glance", TURN_FIGURES / "claims_over_seeds.md", "### The checks at each level of engine, reward_unit"),
     ("**What the learning rate alone changed, on MuJoCo**", TURN_FIGURES / "reward_scale.md", "Our final rewards"),
+    ("iCub in turns on MuJoCo (paper's Table 3):", TURN_FIGURES / "final_reward.md", "### iCub — mujoco, reward in turn"),
+    ("DLR/HIT II in turns on MuJoCo (paper's Table 4):", TURN_FIGURES / "final_reward.md",
+     "### DLR/HIT II — mujoco, reward in turn"),
 ])
 def test_reproduction_md_quotes_the_committed_tables(doc_marker, generated, generated_marker):
     doc = REPRODUCTION.read_text(encoding="utf-8")
@@ -161,6 +185,34 @@ def test_reproduction_md_pinned_shares_are_the_committed_ones():
             assert row[col] == f"{csv.loc[key, 'pinned']:.2f}", f"{name}, {row[0]} {row[1]}: copy the csv again"
             n = runs.get(key[0]) or int(re.search(r"(\d+) runs", name).group(1))
             assert n == csv.loc[key, "n_runs"], f"{name}: {row[0]} {row[1]} has {csv.loc[key, 'n_runs']} runs"
+
+
+def test_reproduction_md_pinned_shares_per_unit_are_the_committed_ones():
+    """Each column of the doc's pinned-parameter table per unit ("MuJoCo, turn") is that engine and
+    unit's row of the reading in turns' pinned_parameters.csv, 45 runs a cell."""
+    import pandas as pd
+    table = first_table_after(REPRODUCTION.read_text(encoding="utf-8"), "| hand | CPG | MuJoCo, turn")
+    header, rows = cells(table[0]), [cells(r) for r in table[2:]]
+    csv = pd.read_csv(TURN_FIGURES / "pinned_parameters.csv")
+    hands = {"iCub": "icub", "DLR/HIT II": "dlr"}
+    assert len(rows) == 8
+    for col, name in enumerate(header[2:], 2):
+        engine, unit = (w.strip().lower() for w in name.split(","))
+        at = csv[(csv["engine"] == engine) & (csv["reward_unit"] == unit)].set_index(["hand", "cpg"])
+        for row in rows:
+            key = (hands[row[0]], row[1])
+            assert row[col] == f"{at.loc[key, 'pinned']:.2f}", f"{name}, {row[0]} {row[1]}: copy the csv again"
+            assert at.loc[key, "n_runs"] == 45
+
+
+def test_reproduction_md_falls_in_turns_are_the_committed_count():
+    import pandas as pd
+    falls = pd.read_csv(ROOT / "results" / "falls.csv").set_index("experiment")
+    said = re.search(r"None of the (\d+) MuJoCo runs in turns nor of the (\d+) PyBullet ones", reproduction_prose())
+    assert said, "docs/reproduction.md no longer counts the falls of the grids in turns"
+    assert int(said.group(1)) == falls.loc["paper_grid_mujoco", "counted"]
+    assert int(said.group(2)) == falls.loc["paper_grid", "counted"], "count the falls again (analysis.falls)"
+    assert falls.loc[["paper_grid_mujoco", "paper_grid"], "fell"].sum() == 0
 
 
 def runs_the_tables_read():

@@ -116,7 +116,8 @@ def section(text: str, title: str) -> str:
     ("probe_pybullet.md", ("rotation", "rotation_per_stroke", "transmission")),
     ("probe_mujoco.md", ("rotation", "rotation_per_stroke", "transmission"))])
 def test_the_docs_exponents_are_the_committed_tables(table, values):
-    doc = section((ROOT / "docs" / "reproduction.md").read_text(), "### What turns the object").replace("−", "-")
+    text = (ROOT / "docs" / "reproduction.md").read_text()
+    doc = (section(text, "### What turns the object") + section(text, "### The size law in turns")).replace("−", "-")
     rows = [r.split("|")[1:-1] for r in (ROOT / "results" / "size_law" / table).read_text().splitlines()[2:]]
     checked = 0
     for engine, hand, value, b, *_ in (map(str.strip, r) for r in rows):
