@@ -9,7 +9,9 @@ nothing else on the machine (the runs' times were measured with both cores busy)
 
 With ``--seeds K`` it also prints what an unfinished sweep has left: every (object, CPG) cell seen for
 an experiment is to reach seeds 0..K-1, and each missing run is costed at its own cell's mean run so
-far (the cells differ by up to 4x: a large object's contacts cost more than a small one's).
+far (the cells differ by up to 4x: a large object's contacts cost more than a small one's). With
+``--experiments`` too, the cells of an experiment's sweep that have no run yet are counted as well, each
+run at the experiment's mean run so far.
 
 With ``--seeds K --markdown ENGINE`` it prints instead the row docs/reproduction.md's status table
 holds for the sweep (runs finished of all, seeds complete, core-hours, one run's median and range, wall
@@ -45,16 +47,21 @@ def run_costs(paths) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def remaining(costs: pd.DataFrame, seeds: int) -> pd.DataFrame:
+def remaining(costs: pd.DataFrame, seeds: int, sweeps: dict[str, tuple[str, int]] | None = None) -> pd.DataFrame:
     """Per experiment × hand: the runs missing for every seen (object, CPG) cell to have seeds
-    0..seeds-1, and their core-seconds at each cell's mean run so far."""
+    0..seeds-1, and their core-seconds at each cell's mean run so far; with ``sweeps`` (planned_sweeps),
+    also each planned cell with no run yet, at seeds × the experiment's mean run."""
     rows = []
     for (exp, hand), g in costs.groupby(["experiment", "hand"]):
         left, cost = 0, 0.0
-        for _, cell in g.groupby(["object", "cpg"]):
+        cells = g.groupby(["object", "cpg"])
+        for _, cell in cells:
             missing = len(set(range(seeds)) - set(cell["seed"].astype(int)))
             left += missing
             cost += missing * cell["wall_s"].mean()
+        unseen = max(sweeps[exp][1] - len(cells), 0) if sweeps and exp in sweeps else 0
+        left += unseen * seeds
+        cost += unseen * seeds * g["wall_s"].mean()
         rows.append({"experiment": exp, "hand": hand, "runs_left": left, "core_s_left": cost})
     return pd.DataFrame(rows)
 
@@ -66,13 +73,13 @@ def _seed_span(seeds: list[int]) -> str:
     return f"{seeds[0]}" if len(seeds) == 1 else f"{seeds[0]}–{seeds[-1]}"
 
 
-def planned_cells(experiments) -> dict[str, int]:
-    """{hand: (object, CPG) cells} of the sweeps of conf/experiment/<name>.yaml, as Hydra composes
-    them (`+experiment=<name>`); a name with no file is a one-line error."""
+def planned_sweeps(experiments) -> dict[str, tuple[str, int]]:
+    """{name: (hand, (object, CPG) cells)} of the sweeps of conf/experiment/<name>.yaml, as Hydra
+    composes them (`+experiment=<name>`); a name with no file is a one-line error."""
     from hydra import compose, initialize_config_dir
     from cpg_lab.config.schema import register_configs
 
-    cells: dict[str, int] = {}
+    sweeps: dict[str, tuple[str, int]] = {}
     register_configs()
     for name in experiments:
         if not (ROOT / "conf" / "experiment" / f"{name}.yaml").is_file():
@@ -80,9 +87,21 @@ def planned_cells(experiments) -> dict[str, int]:
         with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
             cfg = compose("config", overrides=[f"+experiment={name}"], return_hydra_config=True)
         params = cfg.hydra.sweeper.params
-        n = len(str(params.object).split(",")) * len(str(params.cpg).split(","))
-        cells[cfg.hand.name] = cells.get(cfg.hand.name, 0) + n
+        sweeps[name] = (cfg.hand.name, len(str(params.object).split(",")) * len(str(params.cpg).split(",")))
+    return sweeps
+
+
+def cells_per_hand(sweeps: dict[str, tuple[str, int]]) -> dict[str, int]:
+    """{hand: (object, CPG) cells} of planned_sweeps' experiments, summed per hand."""
+    cells: dict[str, int] = {}
+    for hand, n in sweeps.values():
+        cells[hand] = cells.get(hand, 0) + n
     return cells
+
+
+def planned_cells(experiments) -> dict[str, int]:
+    """{hand: (object, CPG) cells} of the experiments' sweeps."""
+    return cells_per_hand(planned_sweeps(experiments))
 
 
 def seeds_complete(costs: pd.DataFrame, seeds: int, planned: dict[str, int] | None = None) -> str:
@@ -139,12 +158,13 @@ def main() -> int:
         print(f"grid_cost: no {RESULT} under {' '.join(a.paths)}", file=sys.stderr)
         return 2
     c = c.dropna(subset=["wall_s"])
+    try:
+        sweeps = planned_sweeps(a.experiments) if a.experiments else None
+    except ValueError as e:
+        print(e, file=sys.stderr)
+        return 2
     if a.markdown is not None:
-        try:
-            planned = planned_cells(a.experiments) if a.experiments else None
-        except ValueError as e:
-            print(e, file=sys.stderr)
-            return 2
+        planned = cells_per_hand(sweeps) if sweeps else None
         print(status_row(c, a.seeds, a.markdown, a.cores, planned))
         return 0
     e = max(22, c["experiment"].str.len().max() + 2)   # the experiment column fits its longest name
@@ -156,10 +176,11 @@ def main() -> int:
         print(f"{exp:<{e}}{hand:<6}{seeds:<8}{len(w):>5}{w.sum() / 3600:>8.2f}{w.min():>7.0f}"
               f"{np.median(w):>9.0f}{w.max():>7.0f}{w.sum() / 3600 / a.cores:>13.2f}")
     if a.seeds is not None:
-        r = remaining(c, a.seeds)
+        r = remaining(c, a.seeds, sweeps)
         total = {"experiment": "all", "hand": "", "runs_left": r["runs_left"].sum(),
                  "core_s_left": r["core_s_left"].sum()}
-        print(f"\nleft for seeds 0-{a.seeds - 1} on every cell seen (each run at its cell's mean so far):")
+        cells = "planned" if sweeps else "seen"
+        print(f"\nleft for seeds 0-{a.seeds - 1} on every cell {cells} (each run at its cell's mean so far):")
         print(f"{'experiment':<{e}}{'hand':<6}{'runs left':>10}{'core-h':>8}{f'wall h on {a.cores}':>13}")
         for row in pd.concat([r, pd.DataFrame([total])], ignore_index=True).itertuples():
             print(f"{row.experiment:<{e}}{row.hand:<6}{row.runs_left:>10}{row.core_s_left / 3600:>8.2f}"

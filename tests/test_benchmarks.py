@@ -55,6 +55,10 @@ def test_grid_cost_costs_each_missing_run_at_its_own_cells_mean():
     r = remaining(runs, seeds=3).iloc[0]
     assert r["runs_left"] == 1 + 2
     assert r["core_s_left"] == 1 * 200.0 + 2 * 1000.0
+    # a sweep of 4 cells, 2 of them with no run yet: each of their 3 seeds at the experiment's mean run
+    r = remaining(runs, seeds=3, sweeps={"e": ("h", 4)}).iloc[0]
+    assert r["runs_left"] == 1 + 2 + 2 * 3
+    assert r["core_s_left"] == 1 * 200.0 + 2 * 1000.0 + 2 * 3 * (1400.0 / 3)
 
 
 def test_seeds_complete_names_the_seeds_every_hand_has_and_how_far_the_next_one_is():
