@@ -24,11 +24,10 @@ import numpy as np
 import pandas as pd
 
 from cpg_lab.config.errors import ConfigError
-from cpg_lab.records import FIRST_HYDRA, HYDRA, RESULT, ROLLOUTS, TRIALS  # noqa: F401 - the folder's files, named in the contract
+from cpg_lab.records import FIRST_HYDRA, HYDRA, IDENTITY, RESULT, ROLLOUTS, TRIALS  # noqa: F401 - the folder's files, named in the contract
 from cpg_lab.records import atomic_write_bytes  # noqa: F401 - the run writes as its copies are written
 from cpg_lab.records import read_result
 
-IDENTITY = "identity.yaml"  # in run_config/: the resolved config that decides the run's numbers
 CHECKPOINT = "checkpoint.npz"
 LEGACY_CHECKPOINT = "checkpoint.pkl"  # the pickle of older versions: never opened (it could run code)
 CHECKPOINT_FORMAT = "cpg_lab checkpoint"
