@@ -14,7 +14,8 @@ A 5000-trial run folder holds ~1.2 MB of trials plus its checkpoint and rollouts
   JSON of the parameters that made it (cpg_lab/records.py), from which the rollout replays;
 - ``result.json`` with ``downsampled_every`` added, ``.hydra/config.yaml`` and ``overrides.yaml``,
   and ``run_config/`` without hydra.yaml (so that run.py, skipping a restored copy, still checks it
-  against today's config).
+  against today's config): its identity, and its config and overrides only where they differ from
+  .hydra/'s (a run never relaunched has the same bytes in both); restoring puts them back.
 
 Unfinished runs are not copied (a reference result is a finished one).
 
@@ -36,7 +37,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from cpg_lab.records import atomic_write_bytes
-from cpg_lab.records import FIRST_HYDRA, HYDRA, IDENTITY, RESULT, ROLLOUTS, TRIAL, TRIALS
+from cpg_lab.records import FIRST_HYDRA, HYDRA, IDENTITY, LAUNCH_FILES, RESULT, ROLLOUTS, TRIAL, TRIALS
 
 from .loading import ROWS_COLUMN, find_run_dirs, rollout_files
 
@@ -83,6 +84,25 @@ def write_small_parquet(df: pd.DataFrame, path: Path) -> None:
                    store_schema=False, **PARQUET)
 
 
+def drop_repeated_launch_files(copy_dir: Path) -> list[Path]:
+    """Remove the copy's run_config/ config and overrides that are .hydra/'s byte for byte. -> removed."""
+    removed = []
+    for name in LAUNCH_FILES:
+        first, last = copy_dir / FIRST_HYDRA / name, copy_dir / HYDRA / name
+        if first.is_file() and last.is_file() and first.read_bytes() == last.read_bytes():
+            first.unlink()
+            removed.append(first)
+    return removed
+
+
+def restore_launch_files(run_dir: Path) -> None:
+    """Put back in run_config/ what a copy kept once, in .hydra/: the folder as the run left it."""
+    for name in LAUNCH_FILES:
+        first, last = run_dir / FIRST_HYDRA / name, run_dir / HYDRA / name
+        if (run_dir / FIRST_HYDRA).is_dir() and not first.is_file() and last.is_file():
+            shutil.copyfile(last, first)
+
+
 def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last") -> bool:
     """Copy one finished run folder small; False (nothing written) if it is unfinished."""
     try:
@@ -92,6 +112,7 @@ def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last
     if "downsampled_every" in result:          # already a copy (restored into outputs/): as it is
         if not (dest / RESULT).is_file():
             shutil.copytree(src, dest, dirs_exist_ok=True)
+            drop_repeated_launch_files(dest)
         return True
     try:
         if json.loads((dest / RESULT).read_text()) == {**result, "downsampled_every": every}:
@@ -106,9 +127,10 @@ def downsample_run(src: Path, dest: Path, every: int = 25, rollouts: str = "last
             shutil.copyfile(src / HYDRA / name, dest / HYDRA / name)
     if (src / FIRST_HYDRA).is_dir():   # what run.py compares a finished run against when it skips it
         (dest / FIRST_HYDRA).mkdir(exist_ok=True)
-        for name in ("config.yaml", "overrides.yaml", IDENTITY):
+        for name in (*LAUNCH_FILES, IDENTITY):
             if (src / FIRST_HYDRA / name).is_file():
                 shutil.copyfile(src / FIRST_HYDRA / name, dest / FIRST_HYDRA / name)
+        drop_repeated_launch_files(dest)
     trials = pq.read_table(src / TRIALS).to_pandas()
     write_small_parquet(_float32(downsample_trials(trials, every)), dest / TRIALS)
     files = rollout_files(src)
@@ -147,6 +169,7 @@ def restore_runs(reference, outputs) -> list[Path]:
         target = outputs / d.relative_to(reference)
         if (d / RESULT).is_file() and not target.exists():
             shutil.copytree(d, target)
+            restore_launch_files(target)
             written.append(target)
     return written
 

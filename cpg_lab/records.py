@@ -46,6 +46,14 @@ SCHEMA_VERSION = 3
 TRIALS, ROLLOUTS, RESULT = "trials.parquet", "rollouts", "result.json"
 HYDRA = ".hydra"  # Hydra's hydra.output_subdir: config.yaml, overrides.yaml of the last launch
 FIRST_HYDRA = "run_config"  # the .hydra/ files of a run's first start: Hydra rewrites .hydra/ at every launch
+LAUNCH_FILES = ("config.yaml", "overrides.yaml")  # what Hydra writes to .hydra/ and run_config/ keeps of the first
+
+
+def first_launch_file(run_dir: Path, name: str) -> Path:
+    """The run's first launch's ``name`` (one of LAUNCH_FILES): run_config/'s, or .hydra/'s where
+    run_config/ has none — a committed copy keeps one where the two are the same (analysis/downsample.py)."""
+    first = Path(run_dir) / FIRST_HYDRA / name
+    return first if first.is_file() else Path(run_dir) / HYDRA / name
 
 # ---------------------------------------------------------------------- the hand and its contacts
 DOF_SLOTS = ("FE_I", "AA_I", "FE_T", "ROT_T")  # every hand's four controlled DOFs, in this order (docs/architecture.md)

@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from analysis import paper_values  # noqa: E402
-from cpg_lab.app.outputs import FIRST_HYDRA, RESULT  # noqa: E402
+from cpg_lab.records import RESULT, first_launch_file  # noqa: E402
 from cpg_lab.model.reward import REWARD_UNITS  # noqa: E402
 
 # The protocol's cells, as docs/calibration.md declares them.
@@ -63,7 +63,7 @@ def read_runs(folders) -> pd.DataFrame:
         if not Path(folder).is_dir():
             raise BadInput(f"{folder}: no such folder")
         for res in sorted(Path(folder).rglob(RESULT)):
-            cfg_file = res.parent / FIRST_HYDRA / "config.yaml"
+            cfg_file = first_launch_file(res.parent, "config.yaml")
             if not cfg_file.is_file():
                 continue
             cfg = yaml.load(cfg_file.read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))

@@ -36,11 +36,10 @@ def run_overrides(run: Path) -> list[str]:
     result = records.read_result(run)
     if result is not None and result.get("learner") == "ppo":
         return list(result["overrides"])
-    for folder in (records.FIRST_HYDRA, records.HYDRA):
-        path = run / folder / "overrides.yaml"
-        if path.is_file():
-            saved = yaml.safe_load(path.read_text()) or []
-            return [o for o in saved if not o.lstrip("+~").startswith(("hydra", "paths."))]
+    path = records.first_launch_file(run, "overrides.yaml")
+    if path.is_file():
+        saved = yaml.safe_load(path.read_text()) or []
+        return [o for o in saved if not o.lstrip("+~").startswith(("hydra", "paths."))]
     raise ConfigError(f"{run}: neither a PPO run's result.json nor a run's overrides.yaml")
 
 

@@ -145,6 +145,10 @@ def test_a_sweep_skips_runs_restored_from_reference_copies(smoke, tmp_path):
     (cwd / "outputs" / "multirun" / "smoke" / "cpg=S,object=sphere_small,seed=0").mkdir(parents=True)
     written = restore_runs(ref, cwd / "outputs" / "multirun")
     assert len(written) == 7                                   # 8 copies; an existing folder is not touched
+    for w in written:       # a copy keeps run_config/'s config and overrides once, in .hydra/; restored, both
+        assert not (ref / "smoke" / w.name / "run_config" / "config.yaml").exists()
+        for name in ("config.yaml", "overrides.yaml", "identity.yaml"):
+            assert (w / "run_config" / name).read_bytes() == (smoke / w.name / "run_config" / name).read_bytes()
     kept = {p: p.read_bytes() for w in written for p in (w / "result.json", w / "trials.parquet")}
     res = subprocess.run([sys.executable, str(ROOT / "run.py"), "+experiment=smoke", "-m", "seed=0"],
                          cwd=cwd, capture_output=True, text=True, timeout=600)

@@ -15,6 +15,7 @@ import pytest
 import yaml
 from omegaconf import OmegaConf
 
+from analysis.downsample import restore_launch_files
 from conftest import ROOT, compose_config
 from cpg_lab import records
 from cpg_lab.app import experiment
@@ -63,6 +64,7 @@ def as_earlier_schema(folder) -> None:
 def test_the_migration_turns_an_earlier_schemas_folder_into_todays_reading_the_same(tmp_path):
     folder = tmp_path / "run"
     shutil.copytree(RAD_RUN, folder)
+    restore_launch_files(folder)                    # the run folder as restored from its committed copy
     as_earlier_schema(folder)
     with pytest.raises(Exception):
         with_defaults(yaml.safe_load((folder / records.HYDRA / "config.yaml").read_text()))   # not today's

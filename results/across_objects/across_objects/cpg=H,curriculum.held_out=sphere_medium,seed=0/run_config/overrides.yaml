@@ -1,5 +1,0 @@
-- curriculum.held_out=sphere_medium
-- cpg=H
-- seed=0
-- +experiment=across_objects
-- progress=False

@@ -1,5 +1,0 @@
-- hand=dlr
-- object=cube_large
-- seed=2
-- +experiment=baselines_cma_es
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- hand=icub
-- object=cube_large
-- seed=0
-- +experiment=baselines_cma_es
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- hand=icub
-- object=cube_large
-- seed=1
-- +experiment=baselines_cma_es
-- paths.output_dir=outputs

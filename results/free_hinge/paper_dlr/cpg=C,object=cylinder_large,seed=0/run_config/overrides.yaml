@@ -1,5 +1,0 @@
-- object=cylinder_large
-- cpg=C
-- seed=0
-- +experiment=paper_dlr
-- paths.output_dir=outputs

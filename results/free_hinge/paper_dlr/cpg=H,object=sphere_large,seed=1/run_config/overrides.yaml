@@ -1,5 +1,0 @@
-- object=sphere_large
-- cpg=H
-- seed=1
-- +experiment=paper_dlr
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cylinder_large
-- cpg=M
-- seed=2
-- +experiment=paper_dlr
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cylinder_medium
-- cpg=S
-- seed=1
-- +experiment=paper_dlr
-- paths.output_dir=outputs

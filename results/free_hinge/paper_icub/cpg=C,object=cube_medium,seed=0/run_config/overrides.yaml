@@ -1,4 +1,0 @@
-- object=cube_medium
-- cpg=C
-- seed=0
-- +experiment=paper_icub

@@ -1,5 +1,0 @@
-- object=cube_medium
-- cpg=C
-- seed=2
-- +experiment=paper_icub
-- paths.output_dir=outputs

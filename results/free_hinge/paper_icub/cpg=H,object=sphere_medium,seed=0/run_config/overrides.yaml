@@ -1,4 +1,0 @@
-- object=sphere_medium
-- cpg=H
-- seed=0
-- +experiment=paper_icub

@@ -1,4 +1,0 @@
-- object=sphere_small
-- cpg=H
-- seed=0
-- +experiment=paper_icub

@@ -1,4 +1,0 @@
-- object=cylinder_small
-- cpg=M
-- seed=0
-- +experiment=paper_icub

@@ -1,4 +1,0 @@
-- object=sphere_large
-- cpg=M
-- seed=0
-- +experiment=paper_icub

@@ -1,5 +1,0 @@
-- object=sphere_large
-- cpg=M
-- seed=2
-- +experiment=paper_icub
-- paths.output_dir=outputs

@@ -1,4 +1,0 @@
-- object=cube_large
-- cpg=S
-- seed=0
-- +experiment=paper_icub

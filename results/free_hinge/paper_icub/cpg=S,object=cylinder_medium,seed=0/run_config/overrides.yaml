@@ -1,4 +1,0 @@
-- object=cylinder_medium
-- cpg=S
-- seed=0
-- +experiment=paper_icub

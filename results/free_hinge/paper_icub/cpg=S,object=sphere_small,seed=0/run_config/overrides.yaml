@@ -1,4 +1,0 @@
-- object=sphere_small
-- cpg=S
-- seed=0
-- +experiment=paper_icub

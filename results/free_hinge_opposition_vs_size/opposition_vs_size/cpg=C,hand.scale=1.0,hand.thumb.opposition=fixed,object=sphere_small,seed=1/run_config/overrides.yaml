@@ -1,6 +1,0 @@
-- hand.scale=1.0
-- hand.thumb.opposition=fixed
-- object=sphere_small
-- cpg=C
-- seed=1
-- +experiment=opposition_vs_size

@@ -1,6 +1,0 @@
-- hand.scale=1.62
-- hand.thumb.opposition=fixed
-- object=cube_large
-- cpg=H
-- seed=1
-- +experiment=opposition_vs_size

@@ -1,6 +1,0 @@
-- hand=dlr
-- object.friction=0.3
-- object=cube_small
-- cpg=C
-- seed=0
-- +experiment=friction

@@ -1,6 +1,0 @@
-- hand=dlr
-- object.friction=0.3
-- object=sphere_large
-- cpg=C
-- seed=0
-- +experiment=friction

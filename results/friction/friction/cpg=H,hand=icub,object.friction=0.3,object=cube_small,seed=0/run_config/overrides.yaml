@@ -1,6 +1,0 @@
-- hand=icub
-- object.friction=0.3
-- object=cube_small
-- cpg=H
-- seed=0
-- +experiment=friction

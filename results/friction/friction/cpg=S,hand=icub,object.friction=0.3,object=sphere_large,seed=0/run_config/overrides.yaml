@@ -1,6 +1,0 @@
-- hand=icub
-- object.friction=0.3
-- object=sphere_large
-- cpg=S
-- seed=0
-- +experiment=friction

@@ -1,7 +1,0 @@
-- hand=dlr
-- object.hinge_damping=0.001
-- object=cube_small
-- cpg=C
-- seed=0
-- +experiment=hinge_damping
-- controller.max_range_excursion_deg=15

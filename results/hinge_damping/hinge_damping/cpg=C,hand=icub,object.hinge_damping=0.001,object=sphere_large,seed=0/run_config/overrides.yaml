@@ -1,7 +1,0 @@
-- hand=icub
-- object.hinge_damping=0.001
-- object=sphere_large
-- cpg=C
-- seed=0
-- +experiment=hinge_damping
-- paths.output_dir=outputs

@@ -1,6 +1,0 @@
-- hand=dlr
-- object.hinge_damping=0.001
-- object=cube_small
-- cpg=H
-- seed=0
-- +experiment=hinge_damping

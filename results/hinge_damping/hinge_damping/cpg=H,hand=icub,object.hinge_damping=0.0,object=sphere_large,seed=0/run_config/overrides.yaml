@@ -1,7 +1,0 @@
-- hand=icub
-- object.hinge_damping=0.0
-- object=sphere_large
-- cpg=H
-- seed=0
-- +experiment=hinge_damping
-- paths.output_dir=outputs

@@ -1,7 +1,0 @@
-- hand=icub
-- object.hinge_damping=0.01
-- object=sphere_small
-- cpg=S
-- seed=0
-- +experiment=hinge_damping
-- paths.output_dir=outputs

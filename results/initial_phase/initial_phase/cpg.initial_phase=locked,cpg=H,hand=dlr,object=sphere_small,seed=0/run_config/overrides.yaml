@@ -1,7 +1,0 @@
-- hand=dlr
-- cpg.initial_phase=locked
-- object=sphere_small
-- cpg=H
-- seed=0
-- +experiment=initial_phase
-- paths.output_dir=outputs

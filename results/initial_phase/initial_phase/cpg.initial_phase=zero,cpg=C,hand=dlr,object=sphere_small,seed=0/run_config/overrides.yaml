@@ -1,7 +1,0 @@
-- hand=dlr
-- cpg.initial_phase=zero
-- object=sphere_small
-- cpg=C
-- seed=0
-- +experiment=initial_phase
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- learner=cma_es
-- object=sphere_small
-- seed=0
-- +experiment=learners
-- progress=False

@@ -1,5 +1,0 @@
-- learner=random_search
-- object=sphere_small
-- seed=0
-- +experiment=learners
-- progress=False

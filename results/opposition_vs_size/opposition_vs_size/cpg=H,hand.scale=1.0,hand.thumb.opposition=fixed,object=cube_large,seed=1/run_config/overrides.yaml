@@ -1,7 +1,0 @@
-- hand.scale=1.0
-- hand.thumb.opposition=fixed
-- object=cube_large
-- cpg=H
-- seed=1
-- +experiment=opposition_vs_size
-- paths.output_dir=outputs

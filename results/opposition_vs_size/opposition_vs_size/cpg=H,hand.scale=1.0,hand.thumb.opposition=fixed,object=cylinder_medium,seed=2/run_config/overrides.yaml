@@ -1,7 +1,0 @@
-- hand.scale=1.0
-- hand.thumb.opposition=fixed
-- object=cylinder_medium
-- cpg=H
-- seed=2
-- +experiment=opposition_vs_size
-- paths.output_dir=outputs

@@ -1,7 +1,0 @@
-- hand.scale=1.0
-- hand.thumb.opposition=fixed
-- object=sphere_small
-- cpg=H
-- seed=0
-- +experiment=opposition_vs_size
-- paths.output_dir=outputs

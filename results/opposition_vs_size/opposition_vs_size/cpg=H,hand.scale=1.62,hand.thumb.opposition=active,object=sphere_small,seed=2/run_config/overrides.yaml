@@ -1,7 +1,0 @@
-- hand.scale=1.62
-- hand.thumb.opposition=active
-- object=sphere_small
-- cpg=H
-- seed=2
-- +experiment=opposition_vs_size
-- paths.output_dir=outputs

@@ -1,7 +1,0 @@
-- hand.scale=1.0
-- hand.thumb.opposition=fixed
-- object=cube_large
-- cpg=C
-- seed=2
-- +experiment=opposition_vs_size_mujoco
-- paths.output_dir=outputs

@@ -1,7 +1,0 @@
-- hand.scale=1.62
-- hand.thumb.opposition=active
-- object=cylinder_medium
-- cpg=C
-- seed=0
-- +experiment=opposition_vs_size_mujoco
-- paths.output_dir=outputs

@@ -1,7 +1,0 @@
-- hand.scale=1.0
-- hand.thumb.opposition=active
-- object=sphere_small
-- cpg=H
-- seed=1
-- +experiment=opposition_vs_size_mujoco
-- paths.output_dir=outputs

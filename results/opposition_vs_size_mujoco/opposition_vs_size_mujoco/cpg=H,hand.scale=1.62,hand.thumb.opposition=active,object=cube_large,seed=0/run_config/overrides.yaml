@@ -1,7 +1,0 @@
-- hand.scale=1.62
-- hand.thumb.opposition=active
-- object=cube_large
-- cpg=H
-- seed=0
-- +experiment=opposition_vs_size_mujoco
-- paths.output_dir=outputs

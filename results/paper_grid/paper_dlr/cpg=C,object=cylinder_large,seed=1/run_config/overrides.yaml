@@ -1,5 +1,0 @@
-- object=cylinder_large
-- cpg=C
-- seed=1
-- +experiment=paper_dlr
-- paths.output_dir=outputs

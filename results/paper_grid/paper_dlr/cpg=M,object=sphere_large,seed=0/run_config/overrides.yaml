@@ -1,5 +1,0 @@
-- object=sphere_large
-- cpg=M
-- seed=0
-- +experiment=paper_dlr
-- paths.output_dir=outputs

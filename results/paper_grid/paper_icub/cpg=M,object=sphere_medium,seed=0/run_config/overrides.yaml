@@ -1,5 +1,0 @@
-- object=sphere_medium
-- cpg=M
-- seed=0
-- +experiment=paper_icub
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cylinder_small
-- cpg=S
-- seed=0
-- +experiment=paper_icub
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cylinder_small
-- cpg=C
-- seed=1
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cube_large
-- cpg=M
-- seed=1
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cube_medium
-- cpg=M
-- seed=4
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

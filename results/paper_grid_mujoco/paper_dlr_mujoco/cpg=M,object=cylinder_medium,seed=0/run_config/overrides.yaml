@@ -1,5 +1,0 @@
-- object=cylinder_medium
-- cpg=M
-- seed=0
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=sphere_medium
-- cpg=M
-- seed=1
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

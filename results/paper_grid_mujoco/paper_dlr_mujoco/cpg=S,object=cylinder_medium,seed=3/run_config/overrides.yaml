@@ -1,5 +1,0 @@
-- object=cylinder_medium
-- cpg=S
-- seed=3
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

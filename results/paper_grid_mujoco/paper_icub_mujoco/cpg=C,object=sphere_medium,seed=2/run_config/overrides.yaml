@@ -1,5 +1,0 @@
-- object=sphere_medium
-- cpg=C
-- seed=2
-- +experiment=paper_icub_mujoco
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cylinder_small
-- cpg=H
-- seed=4
-- +experiment=paper_icub_mujoco
-- paths.output_dir=outputs

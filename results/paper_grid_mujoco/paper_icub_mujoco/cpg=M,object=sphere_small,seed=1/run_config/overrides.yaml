@@ -1,5 +1,0 @@
-- object=sphere_small
-- cpg=M
-- seed=1
-- +experiment=paper_icub_mujoco
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=sphere_small
-- cpg=M
-- seed=3
-- +experiment=paper_icub_mujoco
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cube_medium
-- cpg=S
-- seed=0
-- +experiment=paper_icub_mujoco
-- paths.output_dir=outputs

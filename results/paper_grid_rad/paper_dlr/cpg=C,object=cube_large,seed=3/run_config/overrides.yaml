@@ -1,5 +1,0 @@
-- object=cube_large
-- cpg=C
-- seed=3
-- +experiment=paper_dlr
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=sphere_medium
-- cpg=C
-- seed=0
-- +experiment=paper_dlr
-- paths.output_dir=outputs

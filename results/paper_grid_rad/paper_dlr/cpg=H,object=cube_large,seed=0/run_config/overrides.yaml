@@ -1,5 +1,0 @@
-- object=cube_large
-- cpg=H
-- seed=0
-- +experiment=paper_dlr
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cube_large
-- cpg=M
-- seed=4
-- +experiment=paper_dlr
-- paths.output_dir=outputs

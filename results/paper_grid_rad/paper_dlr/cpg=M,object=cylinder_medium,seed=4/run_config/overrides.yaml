@@ -1,5 +1,0 @@
-- object=cylinder_medium
-- cpg=M
-- seed=4
-- +experiment=paper_dlr
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=sphere_medium
-- cpg=M
-- seed=3
-- +experiment=paper_dlr
-- paths.output_dir=outputs

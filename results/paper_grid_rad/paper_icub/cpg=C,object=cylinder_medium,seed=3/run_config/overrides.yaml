@@ -1,5 +1,0 @@
-- object=cylinder_medium
-- cpg=C
-- seed=3
-- +experiment=paper_icub
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cube_small
-- cpg=H
-- seed=1
-- +experiment=paper_icub
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=sphere_large
-- cpg=H
-- seed=0
-- +experiment=paper_icub
-- paths.output_dir=outputs

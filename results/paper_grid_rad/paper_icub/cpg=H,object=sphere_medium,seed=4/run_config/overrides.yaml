@@ -1,5 +1,0 @@
-- object=sphere_medium
-- cpg=H
-- seed=4
-- +experiment=paper_icub
-- paths.output_dir=outputs

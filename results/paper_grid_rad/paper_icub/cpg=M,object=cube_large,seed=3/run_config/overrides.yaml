@@ -1,5 +1,0 @@
-- object=cube_large
-- cpg=M
-- seed=3
-- +experiment=paper_icub
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=sphere_medium
-- cpg=M
-- seed=4
-- +experiment=paper_icub
-- paths.output_dir=outputs

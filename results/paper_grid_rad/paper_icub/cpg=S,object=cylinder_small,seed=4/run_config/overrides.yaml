@@ -1,5 +1,0 @@
-- object=cylinder_small
-- cpg=S
-- seed=4
-- +experiment=paper_icub
-- paths.output_dir=outputs

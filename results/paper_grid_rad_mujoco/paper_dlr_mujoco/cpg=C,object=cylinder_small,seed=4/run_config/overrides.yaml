@@ -1,5 +1,0 @@
-- object=cylinder_small
-- cpg=C
-- seed=4
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

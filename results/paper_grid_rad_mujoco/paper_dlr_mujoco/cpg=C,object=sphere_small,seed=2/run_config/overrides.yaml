@@ -1,5 +1,0 @@
-- object=sphere_small
-- cpg=C
-- seed=2
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cylinder_large
-- cpg=H
-- seed=0
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

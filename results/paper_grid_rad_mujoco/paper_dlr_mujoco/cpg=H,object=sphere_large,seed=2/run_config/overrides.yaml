@@ -1,5 +1,0 @@
-- object=sphere_large
-- cpg=H
-- seed=2
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

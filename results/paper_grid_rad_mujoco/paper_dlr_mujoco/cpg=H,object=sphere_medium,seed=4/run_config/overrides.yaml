@@ -1,5 +1,0 @@
-- object=sphere_medium
-- cpg=H
-- seed=4
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

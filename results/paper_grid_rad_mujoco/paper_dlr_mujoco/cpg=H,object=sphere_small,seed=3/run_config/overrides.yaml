@@ -1,5 +1,0 @@
-- object=sphere_small
-- cpg=H
-- seed=3
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cube_small
-- cpg=S
-- seed=3
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=sphere_small
-- cpg=S
-- seed=0
-- +experiment=paper_dlr_mujoco
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=sphere_small
-- cpg=C
-- seed=0
-- +experiment=paper_icub_mujoco
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=cylinder_medium
-- cpg=H
-- seed=3
-- +experiment=paper_icub_mujoco
-- paths.output_dir=outputs

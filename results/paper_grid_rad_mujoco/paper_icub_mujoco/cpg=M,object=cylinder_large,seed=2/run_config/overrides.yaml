@@ -1,5 +1,0 @@
-- object=cylinder_large
-- cpg=M
-- seed=2
-- +experiment=paper_icub_mujoco
-- paths.output_dir=outputs

@@ -1,5 +1,0 @@
-- object=sphere_large
-- cpg=S
-- seed=4
-- +experiment=paper_icub_mujoco
-- paths.output_dir=outputs

@@ -1,8 +1,0 @@
-- experiment_name=physics_study
-- trials=1000
-- object=sphere_small
-- hand=dlr
-- cpg=H
-- seed=2
-- progress=none
-- +experiment=full_physics

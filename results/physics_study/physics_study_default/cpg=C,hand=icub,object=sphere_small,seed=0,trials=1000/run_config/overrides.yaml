@@ -1,7 +1,0 @@
-- experiment_name=physics_study_default
-- trials=1000
-- object=sphere_small
-- hand=icub
-- cpg=C
-- seed=0
-- progress=none

@@ -1,7 +1,0 @@
-- hand=icub
-- object=sphere_small
-- cpg=C
-- task.reward_unit=rad_per_s
-- seed=0
-- +experiment=reward_unit
-- paths.output_dir=outputs

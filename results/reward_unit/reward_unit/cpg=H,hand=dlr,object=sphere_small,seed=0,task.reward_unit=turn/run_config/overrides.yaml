@@ -1,7 +1,0 @@
-- hand=dlr
-- object=sphere_small
-- cpg=H
-- task.reward_unit=turn
-- seed=0
-- +experiment=reward_unit
-- paths.output_dir=outputs

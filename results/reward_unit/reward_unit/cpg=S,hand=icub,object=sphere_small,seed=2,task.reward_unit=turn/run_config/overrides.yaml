@@ -1,7 +1,0 @@
-- hand=icub
-- object=sphere_small
-- cpg=S
-- task.reward_unit=turn
-- seed=2
-- +experiment=reward_unit
-- paths.output_dir=outputs

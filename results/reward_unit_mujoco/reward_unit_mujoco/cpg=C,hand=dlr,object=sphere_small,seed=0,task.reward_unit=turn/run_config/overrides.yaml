@@ -1,7 +1,0 @@
-- hand=dlr
-- object=sphere_small
-- cpg=C
-- task.reward_unit=turn
-- seed=0
-- +experiment=reward_unit_mujoco
-- paths.output_dir=outputs

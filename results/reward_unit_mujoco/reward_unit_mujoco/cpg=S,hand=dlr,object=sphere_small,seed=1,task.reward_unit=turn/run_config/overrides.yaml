@@ -1,7 +1,0 @@
-- hand=dlr
-- object=sphere_small
-- cpg=S
-- task.reward_unit=turn
-- seed=1
-- +experiment=reward_unit_mujoco
-- paths.output_dir=outputs

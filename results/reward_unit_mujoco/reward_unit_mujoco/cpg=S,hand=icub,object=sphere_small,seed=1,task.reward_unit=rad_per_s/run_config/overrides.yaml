@@ -1,7 +1,0 @@
-- hand=icub
-- object=sphere_small
-- cpg=S
-- task.reward_unit=rad_per_s
-- seed=1
-- +experiment=reward_unit_mujoco
-- paths.output_dir=outputs
