@@ -1,0 +1,5 @@
+- object=sphere_medium
+- cpg=C
+- seed=2
+- +experiment=paper_dlr
+- paths.output_dir=outputs

@@ -1,0 +1,5 @@
+- object=sphere_medium
+- cpg=M
+- seed=2
+- +experiment=paper_dlr
+- paths.output_dir=outputs

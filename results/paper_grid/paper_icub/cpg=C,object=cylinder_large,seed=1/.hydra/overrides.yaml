@@ -1,0 +1,5 @@
+- object=cylinder_large
+- cpg=C
+- seed=1
+- +experiment=paper_icub
+- paths.output_dir=outputs

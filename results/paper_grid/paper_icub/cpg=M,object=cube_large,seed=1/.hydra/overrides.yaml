@@ -1,0 +1,5 @@
+- object=cube_large
+- cpg=M
+- seed=1
+- +experiment=paper_icub
+- paths.output_dir=outputs

@@ -1,0 +1,5 @@
+- object=cube_small
+- cpg=M
+- seed=1
+- +experiment=paper_icub
+- paths.output_dir=outputs

@@ -1,0 +1,5 @@
+- object=cylinder_medium
+- cpg=S
+- seed=1
+- +experiment=paper_icub
+- paths.output_dir=outputs
