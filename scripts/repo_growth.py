@@ -16,11 +16,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-REPO = [ROOT]  # the repository read: this checkout unless --repo
-
-
-def _git(*args: str, stdin: str | None = None) -> str:
-    return subprocess.run(["git", "-C", str(REPO[0]), *args], input=stdin, capture_output=True, text=True,
+def _git(repo: Path, *args: str, stdin: str | None = None) -> str:
+    return subprocess.run(["git", "-C", str(repo), *args], input=stdin, capture_output=True, text=True,
                           check=True).stdout
 
 
@@ -30,12 +27,12 @@ def folder_of(path: str, depth: int) -> str:
     return "/".join(parts[:depth]) or "."
 
 
-def tree_bytes(commit: str, depth: int, under: str = "") -> dict[str, int]:
+def tree_bytes(repo: Path, commit: str, depth: int, under: str = "") -> dict[str, int]:
     """Bytes of the files at `commit`, per folder."""
     sizes: dict[str, int] = defaultdict(int)
-    for line in _git("ls-tree", "-r", "-l", commit, *([under] if under else [])).splitlines():
+    for line in _git(repo, "ls-tree", "-r", "-l", commit, *([under] if under else [])).splitlines():
         meta, path = line.split("\t", 1)
-        kind, size = meta.split()[1], meta.split()[3]
+        _mode, kind, _sha, size = meta.split()
         if kind == "blob":
             sizes[folder_of(path, depth)] += int(size)
     return sizes
@@ -44,17 +41,17 @@ def tree_bytes(commit: str, depth: int, under: str = "") -> dict[str, int]:
 COMMITS = "(commits)"
 
 
-def new_object_bytes(base: str, head: str, depth: int, under: str = "") -> dict[str, int]:
+def new_object_bytes(repo: Path, base: str, head: str, depth: int, under: str = "") -> dict[str, int]:
     """Bytes on disk of the objects reachable from `head` and not from `base`: a file's under the
     folder of the path git first names it by (kept under two names, it is counted once), a folder's
     listing under its parent's, the commits under COMMITS."""
-    listing = _git("rev-list", "--objects", f"{base}..{head}", *(["--", under] if under else []))
+    listing = _git(repo, "rev-list", "--objects", f"{base}..{head}", *(["--", under] if under else []))
     where = {}
     for line in listing.splitlines():
         sha, sep, path = line.partition(" ")          # a commit has no path, the root folder ""
         where[sha] = folder_of(path, depth) if path else ("." if sep else COMMITS)
     sizes: dict[str, int] = defaultdict(int)
-    out = _git("cat-file", "--batch-check=%(objectname) %(objecttype) %(objectsize:disk)", stdin="\n".join(where))
+    out = _git(repo, "cat-file", "--batch-check=%(objectname) %(objecttype) %(objectsize:disk)", stdin="\n".join(where))
     for line in out.splitlines():
         sha, kind, size = line.split()
         sizes[COMMITS if kind == "commit" else where[sha]] += int(size)
@@ -69,15 +66,14 @@ def main(argv=None) -> int:
     a.add_argument("--under", default="", help="only files under this folder (e.g. results)")
     a.add_argument("--repo", type=Path, default=ROOT, help="the repository (this checkout)")
     args = a.parse_args(argv)
-    REPO[0] = args.repo
     try:
         for c in (args.base, args.head):
-            _git("rev-parse", "--verify", "--quiet", f"{c}^{{commit}}")
+            _git(args.repo, "rev-parse", "--verify", "--quiet", f"{c}^{{commit}}")
     except subprocess.CalledProcessError:
         print(f"error: {c!r} is not a commit of this repository", file=sys.stderr)
         return 2
-    before, after = tree_bytes(args.base, args.depth, args.under), tree_bytes(args.head, args.depth, args.under)
-    stored = new_object_bytes(args.base, args.head, args.depth, args.under)
+    before, after = (tree_bytes(args.repo, c, args.depth, args.under) for c in (args.base, args.head))
+    stored = new_object_bytes(args.repo, args.base, args.head, args.depth, args.under)
     rows = sorted(set(before) | set(after) | set(stored),
                   key=lambda k: -(abs(after.get(k, 0) - before.get(k, 0)) + stored.get(k, 0)))
     mb = lambda b: f"{b / 1e6:9.2f}"  # noqa: E731

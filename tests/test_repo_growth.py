@@ -30,11 +30,10 @@ def test_growth_per_folder_counts_files_and_the_blobs_new_since_base(tmp_path, c
     base = _commit(repo, {"results/a/x.bin": b"a" * 1000, "README.md": b"r" * 10})
     noise = os.urandom(5000)
     _commit(repo, {"results/b/y.bin": noise, "results/b/same.bin": noise, "results/a/x.bin": b"a" * 400})
-    growth.REPO[0] = repo
-    before, after = growth.tree_bytes(base, 2), growth.tree_bytes("HEAD", 2)
+    before, after = growth.tree_bytes(repo, base, 2), growth.tree_bytes(repo, "HEAD", 2)
     assert before == {"results/a": 1000, ".": 10}
     assert after == {"results/a": 400, "results/b": 10000, ".": 10}
-    stored = growth.new_object_bytes(base, "HEAD", 2)
+    stored = growth.new_object_bytes(repo, base, "HEAD", 2)
     assert set(stored) == {"results/a", "results/b", "results", ".", growth.COMMITS}   # files, listings, commits
     assert 5000 <= stored["results/b"] < 5200        # random bytes do not compress; stored once for two names
     assert 0 < stored["results/a"] < 400             # a run of one byte does
